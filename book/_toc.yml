@@ -6,6 +6,7 @@ chapters:
   - file: notebooks/03-srp-theory
   - file: notebooks/04-simulation
   - file: notebooks/05-environment
+  - file: notebooks/06-momentum
   - file: book/interactive
   - file: book/errata
   - file: book/notation

@@ -23,7 +23,7 @@ from gp_server import GpServer
 
 ROOT = Path(__file__).resolve().parents[1]
 OMM_6 = ROOT / "tests" / "data" / "omm" / "norad512345.json"
-PAGES = ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment")
+PAGES = ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment", "06-momentum")
 
 
 def _build(out: Path, **env):

@@ -165,10 +165,37 @@ def test_seasons_one_panel_per_row():
 def test_impulse_and_position_difference():
     days = pd.date_range("2021-01-01", periods=4, freq="D")
     orbits = pd.DataFrame({"start": days, "impulse_Nms": [1, 2, 3, 4.0], "abs_impulse_Nms": [5, 6, 7, 8.0],
-                           "fk_impulse_Nms": [0, 0, 0, 0.0]})
+                           "fk_impulse_Nms": [9, 9, 9, 9.0], "body_axis_sum_Nms": [0, 1, 0, 1.0]})
     ax = plotting.plot_impulse_per_orbit(orbits)
-    np.testing.assert_allclose(ax.get_lines()[1].get_ydata(), [5, 6, 7, 8.0])
+    lines = {ln.get_label(): ln.get_ydata() for ln in ax.get_lines()}
+    np.testing.assert_allclose(lines["facet model, |ΔH| (inertial)"], [1, 2, 3, 4.0])
+    np.testing.assert_allclose(lines["Fuming & Kuga, |ΔH| (inertial)"], [9, 9, 9, 9.0])
+    np.testing.assert_allclose(lines["facet model, ∫|N| dt (bound)"], [5, 6, 7, 8.0])
+    np.testing.assert_allclose(lines["facet model, |∫N_b dt| in body axes (not an impulse)"], [0, 1, 0, 1.0])
     assert _units(ax.get_ylabel())
     ax = plotting.plot_position_difference([0, 1, 2], [3, 4, 5])
     np.testing.assert_allclose(ax.get_lines()[0].get_ydata(), [3, 4, 5])
     assert _units(ax.get_xlabel()) and _units(ax.get_ylabel())
+
+
+def test_momentum_figures():
+    t = np.arange(0.0, 7200.0, 60.0)
+    n = np.column_stack([np.cos(t / 900), np.sin(t / 900), 0 * t]) * 1e-4
+    fig = plotting.plot_body_and_inertial(t, n, 2 * n)
+    np.testing.assert_allclose(fig.axes[1].get_lines()[0].get_ydata(), 2 * n[:, 0])
+    np.testing.assert_allclose(fig.axes[1].get_lines()[0].get_xdata(), t / 60)      # minutes
+    assert all(_units(a.get_ylabel()) for a in fig.axes)
+    fig = plotting.plot_secular_cyclic(t, n, 0.5 * n, {"a": t * 0 + 1.0})
+    np.testing.assert_allclose(fig.axes[0].get_lines()[1].get_ydata(), 0.5 * n[:, 0])
+    np.testing.assert_allclose(fig.axes[1].get_lines()[0].get_xdata(), t / 3600)    # hours
+    table = pd.DataFrame({"t_s": t, "hw_x_Nms": t, "hw_y_Nms": 0 * t, "hw_z_Nms": -t,
+                          "hw_norm_Nms": np.sqrt(2) * t})
+    for c in ("x", "y", "z", "norm"):
+        table[f"fk_hw_{c}_Nms"] = 2 * table[f"hw_{c}_Nms"]
+    fig = plotting.plot_wheel_momentum(table)
+    assert [a.get_title() for a in fig.axes] == ["facets", "fk"]
+    np.testing.assert_allclose(fig.axes[1].get_lines()[3].get_ydata(), 2 * np.sqrt(2) * t)
+    assert all(_units(a.get_ylabel()) for a in fig.axes)
+    ax = plotting.plot_dipole(t, {"steady": t + 1.0}, 400.0)
+    assert ax.get_lines()[-1].get_ydata()[0] == 400.0
+    assert _units(ax.get_ylabel())

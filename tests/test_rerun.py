@@ -33,7 +33,7 @@ from test_book_browser import assert_no_browser_problems  # noqa: E402
 chromium = test_book_browser.chromium  # the browser fixture, shared
 
 CATALOGUE = REAL_TLE_PATHS["celestrak_active_20200122"]
-CHAPTERS = ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment")
+CHAPTERS = ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment", "06-momentum")
 
 # One satellite of each kind of orbit in the catalogue of 2020-01-22 (name, NORAD number).
 ORBIT_KINDS = {
@@ -91,6 +91,7 @@ def _check_orbit_book(html: Path, kind: str, fast: bool):
     sim, orbit, theory, env = (pages["04-simulation"], pages["02-orbit"], pages["03-srp-theory"],
                                pages["05-environment"])
     assert "CBERS-4A's facets, flown on" in sim              # the facet model is CBERS-4A's
+    assert "CBERS-4A's facets, flown on" in pages["06-momentum"]
     sso = "the orbit is sun-synchronous" in orbit
     assert sso == (kind == "sun-synchronous LEO"), kind
     if kind == "GPS" and fast:

@@ -57,8 +57,27 @@ def test_per_orbit_constant_torque_impulse_is_torque_times_period():
     out = seasons.per_orbit(h)
     assert len(out) == 3                      # the partial orbits at both ends are left out
     np.testing.assert_allclose(out["duration_s"], 6000.0)
-    np.testing.assert_allclose(out["impulse_Nms"], 1e-4 * 6000.0, rtol=1e-12)
+    np.testing.assert_allclose(out["body_axis_sum_Nms"], 1e-4 * 6000.0, rtol=1e-12)
     np.testing.assert_allclose(out["abs_impulse_Nms"], 1e-4 * 6000.0, rtol=1e-12)
+    assert "impulse_Nms" not in out            # no frames, no inertial impulse
+    # A body held still (A = I): the body-axis sum is the impulse, N T.
+    still = seasons.per_orbit(h, body_frame=np.eye(3))
+    np.testing.assert_allclose(still["impulse_Nms"], 1e-4 * 6000.0, rtol=1e-9)
+
+
+def test_per_orbit_impulse_of_a_turning_body_is_inertial():
+    # The body turns once per orbit about y_b (as a nadir-pointing one does) while the torque
+    # stays fixed in body axes along x_b: in inertial axes it turns round and its impulse over
+    # a whole orbit vanishes, 0 N m s, while the body-axis sum reads N T = 0.6 N m s.
+    h = _synthetic_history()
+    th = 2 * np.pi * h["t_s"].to_numpy() / 6000.0
+    c, s = np.cos(th), np.sin(th)
+    a = np.zeros((th.size, 3, 3))
+    a[:, 0, 0], a[:, 0, 2], a[:, 1, 1], a[:, 2, 0], a[:, 2, 2] = c, -s, 1.0, s, c
+    out = seasons.per_orbit(h, body_frame=a)
+    np.testing.assert_allclose(out["body_axis_sum_Nms"], 0.6, rtol=1e-12)
+    assert out["impulse_Nms"].max() < 1e-6                                 # N m s
+    assert out["fk_impulse_Nms"].max() < 1e-6
 
 
 def test_per_orbit_rejects_spans_without_a_whole_orbit():

@@ -35,6 +35,10 @@ __all__ = [
     "plot_kepler_against_sgp4",
     "plot_seasons",
     "plot_impulse_per_orbit",
+    "plot_body_and_inertial",
+    "plot_secular_cyclic",
+    "plot_wheel_momentum",
+    "plot_dipole",
 ]
 
 _AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")
@@ -516,18 +520,120 @@ def plot_seasons(beta, orbits, daily, title=None):
 
 
 def plot_impulse_per_orbit(orbits, ax=None, title=None):
-    """The angular impulse per orbit, N m s, of :func:`cbers_srp.seasons.per_orbit`:
-    the facet model's |∫N dt| and ∫|N| dt, and Fuming-Kuga's |∫N dt|."""
+    """The angular impulse per orbit, N m s, of :func:`cbers_srp.seasons.per_orbit` (with
+    its ``body_frame``): the facet model's and Fuming-Kuga's inertial impulse |dH| (what
+    the wheels absorb), the facet model's body-axis sum |sum N_b dt| for contrast (not an
+    impulse: the body turns) and its bound int |N| dt."""
     if ax is None:
         _, ax = plt.subplots(figsize=(8.5, 3.8))
-    ax.plot(orbits["start"], orbits["impulse_Nms"], label="facet model, |∫N dt| (net, body axes)")
-    ax.plot(orbits["start"], orbits["abs_impulse_Nms"], label="facet model, ∫|N| dt")
-    ax.plot(orbits["start"], orbits["fk_impulse_Nms"], "--", label="Fuming & Kuga, |∫N dt|")
+    ax.plot(orbits["start"], orbits["impulse_Nms"], label="facet model, |ΔH| (inertial)")
+    ax.plot(orbits["start"], orbits["fk_impulse_Nms"], "--", label="Fuming & Kuga, |ΔH| (inertial)")
+    ax.plot(orbits["start"], orbits["abs_impulse_Nms"], label="facet model, ∫|N| dt (bound)")
+    ax.plot(orbits["start"], orbits["body_axis_sum_Nms"], ":",
+            label="facet model, |∫N_b dt| in body axes (not an impulse)")
     ax.set_ylabel("angular impulse per orbit [N m s]")
     ax.set_xlabel("date (UTC)")
     ax.grid(True, linewidth=0.3)
     ax.legend(fontsize="small")
     ax.figure.autofmt_xdate()
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+# --- the momentum budget (chapter 06, the command line) ----------------------------------------
+
+def plot_body_and_inertial(t_s, torque_body_Nm, torque_inertial_Nm, title=None):
+    """One torque over a span in body axes (top) and in inertial axes (bottom), N m,
+    against minutes since the start (:func:`cbers_srp.momentum.inertial_torque_Nm`);
+    returns the figure."""
+    fig, axes = plt.subplots(2, 1, figsize=(8.5, 6.0), sharex=True)
+    minutes = (np.asarray(t_s) - t_s[0]) / 60.0
+    for ax, x, name, axis_names in ((axes[0], torque_body_Nm, "body axes", ("x_b", "y_b", "z_b")),
+                                    (axes[1], torque_inertial_Nm, "inertial axes", ("X", "Y", "Z"))):
+        for i, (lab, col) in enumerate(zip(axis_names, _AXIS_COLOURS, strict=True)):
+            ax.plot(minutes, np.asarray(x)[:, i], color=col, label=f"$N_{{{lab}}}$")
+        ax.set_ylabel(f"torque, {name} [N m]")
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
+        ax.grid(True, linewidth=0.3)
+        ax.legend(fontsize="small", loc="upper right")
+    axes[1].set_xlabel("time since the start [min]")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_secular_cyclic(t_s, impulse_Nms, secular_Nms, cyclic_norms_Nms, title=None):
+    """Top: the inertial angular impulse H (solid) and its secular part (dashed) of one
+    torque, N m s, by component; bottom: |cyclic part| of each torque (``cyclic_norms_Nms``
+    ``{label: (N,)}``), N m s; against hours since the start
+    (:func:`cbers_srp.momentum.secular_cyclic`).  Returns the figure."""
+    fig, axes = plt.subplots(2, 1, figsize=(8.5, 6.5), sharex=True)
+    hours = (np.asarray(t_s) - t_s[0]) / 3600.0
+    for i, (lab, col) in enumerate(zip("XYZ", _AXIS_COLOURS, strict=True)):
+        axes[0].plot(hours, np.asarray(impulse_Nms)[:, i], color=col, label=f"$H_{lab}$")
+        axes[0].plot(hours, np.asarray(secular_Nms)[:, i], "--", color=col, linewidth=0.9,
+                     label=f"secular $H_{lab}$")
+    axes[0].set_ylabel("angular impulse [N m s]")
+    axes[0].legend(fontsize="small", ncol=2)
+    for label, c in cyclic_norms_Nms.items():
+        axes[1].plot(hours, c, label=label)
+    axes[1].set_ylabel("|cyclic part| [N m s]")
+    axes[1].set_xlabel("time since the start [h]")
+    axes[1].legend(fontsize="small")
+    for ax in axes:
+        ax.grid(True, linewidth=0.3)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_wheel_momentum(table, prefixes=None, title=None):
+    """The reaction wheels' momentum in body axes, N m s, against hours since the start,
+    one panel per torque: ``hw_x``, ``hw_y``, ``hw_z`` and |h| from a
+    :func:`cbers_srp.momentum.momentum_table` (columns ``t_s`` and ``{prefix}hw_*_Nms``;
+    the command line's ``momentum.csv``).  ``prefixes``: ``{column prefix: label}``
+    (default: every prefix of the table, labelled by itself).  Returns the figure."""
+    if prefixes is None:
+        found = [c[:-len("hw_norm_Nms")] for c in table.columns if str(c).endswith("hw_norm_Nms")]
+        prefixes = {p: (p.rstrip("_") or "facets") for p in found}
+    if not prefixes:
+        raise ValueError("table: no wheel-momentum columns ({prefix}hw_norm_Nms)")
+    fig, axes = plt.subplots(len(prefixes), 1, figsize=(8.5, 2.0 + 2.6 * len(prefixes)),
+                             sharex=True, squeeze=False)
+    t = np.asarray(table["t_s"], dtype=float)
+    hours = (t - t[0]) / 3600.0
+    for ax, (p, label) in zip(axes[:, 0], prefixes.items(), strict=True):
+        for a, col in zip("xyz", _AXIS_COLOURS, strict=True):
+            ax.plot(hours, table[f"{p}hw_{a}_Nms"], color=col, linewidth=1.0, label=f"$h_{a}$")
+        ax.plot(hours, table[f"{p}hw_norm_Nms"], color="k", linewidth=1.6, label="|h|")
+        ax.set_ylabel("wheel momentum [N m s]")
+        ax.set_title(label, fontsize="medium")
+        ax.grid(True, linewidth=0.3)
+        ax.legend(fontsize="small", ncol=4, loc="upper left")
+    axes[-1, 0].set_xlabel("time since the start [h]")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_dipole(t_s, dipoles_A_m2, limit_A_m2, ax=None, title=None):
+    """|m| of the magnetorquer dipole of each law (``dipoles_A_m2`` ``{label: (N,)}``),
+    A m^2, against hours since the start, with the assumed limit as a line (log scale);
+    :func:`cbers_srp.dumping.dumping_budget`."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8.5, 3.8))
+    hours = (np.asarray(t_s) - t_s[0]) / 3600.0
+    for label, m in dipoles_A_m2.items():
+        ax.semilogy(hours, m, label=label, linewidth=1.2)
+    ax.axhline(limit_A_m2, color="k", linestyle="--", linewidth=1.0, label="assumed limit")
+    ax.set_ylabel("|m| [A m²]")
+    ax.set_xlabel("time since the start [h]")
+    ax.grid(True, linewidth=0.3, which="both")
+    ax.legend(fontsize="small")
     if title:
         ax.set_title(title)
     return ax

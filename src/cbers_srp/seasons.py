@@ -23,6 +23,7 @@ import pandas as pd
 from ._validate import broadcast_vectors, finite_array, shown, vectors3
 from .constants import EARTH_RADIUS_KM
 from .geometry import DEFAULT_CHUNK_SIZE
+from .momentum import node_crossings_s, per_orbit_impulse, torques_from_table
 from .orbit import PropagationRangeWarning
 from .shadow import eclipse_intervals
 from .timeutil import as_datetime64_utc
@@ -80,13 +81,20 @@ def orbit_numbers(arg_latitude_deg):
     return np.concatenate([[0], np.cumsum(np.diff(u) < -180.0)])
 
 
-def per_orbit(history: pd.DataFrame, eclipses: pd.DataFrame | None = None) -> pd.DataFrame:
+def per_orbit(history: pd.DataFrame, eclipses: pd.DataFrame | None = None,
+              body_frame=None) -> pd.DataFrame:
     """One row per complete orbit (node to node) of a :func:`torque_history` table.
 
     Columns: ``start`` (UTC of the ascending node sample), ``duration_s``, ``sunlit_share``
-    (mean shadow fraction), the facet model's ``mean_N_Nm``, ``max_N_Nm`` and its angular
-    impulse per orbit (body axes) as ``impulse_Nms`` = |sum N dt| and ``abs_impulse_Nms`` =
-    sum |N| dt (rectangle rule on the sample step), and the same ``fk_*`` for Fuming-Kuga.
+    (mean shadow fraction), the facet model's ``mean_N_Nm``, ``max_N_Nm``,
+    ``abs_impulse_Nms`` = sum |N| dt (a bound on the impulse) and ``body_axis_sum_Nms`` =
+    |sum N_b dt| (rectangle rule on the sample step), and the same ``fk_*`` for
+    Fuming-Kuga.  ``body_axis_sum_Nms`` is not an angular impulse: the nadir-pointing body
+    turns once per orbit (chapter 04 read it as one before issue 13; the errata page's own
+    corrections).  With ``body_frame`` (N, 3, 3), inertial -> body, the angular impulse of
+    each orbit, ``impulse_Nms`` and ``fk_impulse_Nms`` = |H(node_{k+1}) - H(node_k)| in
+    inertial axes (:func:`cbers_srp.momentum.per_orbit_impulse` between the interpolated
+    nodes): what the wheels absorb each orbit.
     With ``eclipses`` (:func:`cbers_srp.shadow.eclipse_intervals`), ``umbra_s`` and
     ``shadow_s`` of the eclipse that begins in that orbit (0 when none, NaN when the span
     ends before that eclipse does).
@@ -118,13 +126,16 @@ def per_orbit(history: pd.DataFrame, eclipses: pd.DataFrame | None = None) -> pd
         "sunlit_share": g["shadow"].mean(),
         "mean_N_Nm": g["norm"].mean(),
         "max_N_Nm": g["norm"].max(),
-        "impulse_Nms": np.sqrt(g["Jx"].sum() ** 2 + g["Jy"].sum() ** 2 + g["Jz"].sum() ** 2),
+        "body_axis_sum_Nms": np.sqrt(g["Jx"].sum() ** 2 + g["Jy"].sum() ** 2 + g["Jz"].sum() ** 2),
         "abs_impulse_Nms": g["absJ"].sum(),
         "fk_mean_N_Nm": g["fk_norm"].mean(),
         "fk_max_N_Nm": g["fk_norm"].max(),
-        "fk_impulse_Nms": np.sqrt(g["fk_Jx"].sum() ** 2 + g["fk_Jy"].sum() ** 2 + g["fk_Jz"].sum() ** 2),
+        "fk_body_axis_sum_Nms": np.sqrt(g["fk_Jx"].sum() ** 2 + g["fk_Jy"].sum() ** 2
+                                        + g["fk_Jz"].sum() ** 2),
         "fk_abs_impulse_Nms": g["fk_absJ"].sum(),
     })
+    if body_frame is not None:
+        _inertial_impulses(out, history, body_frame)
     if eclipses is not None:
         starts = out["start"].to_numpy()
         ends = np.append(starts[1:], starts[-1] + np.timedelta64(int(out["duration_s"].iloc[-1] * 1e9), "ns"))
@@ -140,6 +151,20 @@ def per_orbit(history: pd.DataFrame, eclipses: pd.DataFrame | None = None) -> pd
         out["shadow_s"] = shad
     out.index.name = "orbit"
     return out
+
+
+def _inertial_impulses(out: pd.DataFrame, history: pd.DataFrame, body_frame) -> None:
+    """Add ``impulse_Nms`` and ``fk_impulse_Nms`` (inertial, node to node) to the rows of
+    :func:`per_orbit`: orbit k lies between the k-th and (k+1)-th node crossings."""
+    t_s = history["t_s"].to_numpy()
+    nodes = node_crossings_s(t_s, np.radians(history["arg_latitude_deg"].to_numpy()))
+    torques = torques_from_table(history, {"impulse_Nms": "", "fk_impulse_Nms": "fk_"})
+    per = per_orbit_impulse(t_s, torques, body_frame, nodes)
+    if len(per) != len(out):
+        raise ValueError(f"history: {len(per)} node-to-node orbits against {len(out)} whole "
+                         f"orbits of the argument of latitude")
+    for key in torques:
+        out[key] = per[key].to_numpy()
 
 
 def whole_days(history: pd.DataFrame) -> pd.DataFrame:
@@ -185,7 +210,8 @@ def year_history(tle, days: float = 365.0, step_s: float = 60.0, start=None, *,
     with ``propagator``, ``shadow``, ``spacecraft``, ``chunk_size`` and the torques'
     ``options``), ``eclipses`` (:func:`eclipse_intervals` of the same positions, crossings
     refined on them; the conical shadow when ``shadow`` is None, which only takes the shadow
-    out of the torque), ``orbits`` (:func:`per_orbit`), ``daily`` (:func:`daily`), ``beta``
+    out of the torque), ``orbits`` (:func:`per_orbit`, with the inertial impulse of each
+    orbit), ``daily`` (:func:`daily`), ``beta``
     (a Series of the beta angle in deg, one per sample of a 1-hour grid, from the same
     positions and velocities), ``compute_s`` (wall-clock seconds of the whole computation)
     and ``max_days_from_epoch``.  ``tle``: a :class:`cbers_srp.tle.Tle` or the text of one
@@ -208,13 +234,15 @@ def year_history(tle, days: float = 365.0, step_s: float = 60.0, start=None, *,
         hist, kept = run_torques(tle, t, include, spacecraft=spacecraft, propagator=propagator,
                                  shadow=model, shadow_in_torque=shadow is not None,
                                  chunk_size=chunk_size,
-                                 keep=("r_km", "v_km_s", "r_sun_km", "shadow"), **options)
+                                 keep=("r_km", "v_km_s", "r_sun_km", "shadow", "body_frame"),
+                                 **options)
     r, v, s = kept["r_km"], kept["v_km_s"], kept["r_sun_km"]
     ecl = eclipse_intervals(t, kept["shadow"], r_sat_km=r, r_sun_km=s, model=model)
     hourly = slice(None, None, max(1, int(round(3600.0 / step_s))))
     beta = pd.Series(np.degrees(beta_angle_rad(r[hourly], v[hourly], s[hourly])),
                      index=pd.DatetimeIndex(t[hourly], name="time_utc"), name="beta_deg")
-    result = {"history": hist, "eclipses": ecl, "orbits": per_orbit(hist, ecl),
+    result = {"history": hist, "eclipses": ecl,
+              "orbits": per_orbit(hist, ecl, body_frame=kept["body_frame"]),
               "daily": daily(hist), "beta": beta}
     result["compute_s"] = time.perf_counter() - clock
     days_out = (t[[0, -1]] - tle.epoch_datetime64) / np.timedelta64(1, "D")
