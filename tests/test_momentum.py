@@ -207,7 +207,7 @@ def test_trapezoid_error_is_second_order():
     assert 3.5 < errs[0] / errs[1] < 4.5
 
 
-def test_body_axis_integration_is_not_the_inertial_impulse():
+def test_errata_book_ch04_body_axis_integral_is_not_the_impulse():
     # Chapter 04 integrated the body-axis components as if the body did not turn: over one
     # orbit of the report's Kepler orbit Fuming-Kuga's body-axis integral is ~0 while its
     # inertial impulse is the closed form's 2.69 N m s.

@@ -657,7 +657,7 @@ def body_axis_integral_Nms(t_s, torque_body_Nm) -> np.ndarray:
     On a nadir-pointing satellite they turn once per orbit, and for Fuming-Kuga's torque
     (nearly constant in inertial axes) this integral is ~0 over an orbit while the
     impulse, :func:`angular_impulse_inertial_Nms`, is ~A T
-    (``tests/test_momentum.py::test_body_axis_integration_is_not_the_inertial_impulse``).
+    (``tests/test_momentum.py::test_errata_book_ch04_body_axis_integral_is_not_the_impulse``).
     """
     t = increasing_times(t_s)
     return cumulative_trapezoid(t, epoch_vectors(torque_body_Nm, "torque_body_Nm", t.size, "N m"))
