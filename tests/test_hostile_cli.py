@@ -51,7 +51,7 @@ def listing(folder):
 
 
 def test_force_no_figures_over_a_run_with_figures_leaves_none_of_its_files(tmp_path, capsys):
-    """Was: the six PNGs of the earlier run stayed beside the new CSVs."""
+    """Was: the PNGs of the earlier run stayed beside the new CSVs."""
     out = tmp_path / "o"
     assert run(["simulate", "--step", "600", "--out", out], capsys)[0] == 0
     assert set(cli.FIGURES) <= set(listing(out))
@@ -61,7 +61,7 @@ def test_force_no_figures_over_a_run_with_figures_leaves_none_of_its_files(tmp_p
     assert listing(out) == sorted([*cli.DATA_FILES, MANIFEST_NAME, "notes.txt"])
     assert (out / "notes.txt").read_text() == "mine\n"
     assert read_manifest(out) == list(cli.DATA_FILES)
-    assert "removed its 6 other file(s): " in stdout and "ground_track.png" in stdout
+    assert f"removed its {len(cli.FIGURES)} other file(s): " in stdout and "ground_track.png" in stdout
     # The folder is one run's: the other satellite's, in every file.
     assert "40336" in (out / "orbit_summary.csv").read_text()
 
@@ -92,7 +92,8 @@ def test_force_over_a_run_without_manifest_removes_the_known_result_files(tmp_pa
         (out / name).write_bytes(b"old")
     (out / "mine.png").write_bytes(b"mine")
     rc, _, err = run(["simulate", *FAST, "--out", out], capsys)
-    assert "already holds results (eclipses.csv and 8 more)" in one_error_line(rc, "", err)
+    n_more = len(cli.OUTPUT_FILES) - 1
+    assert f"already holds results (eclipses.csv and {n_more} more)" in one_error_line(rc, "", err)
     assert run(["simulate", "--force", *FAST, "--out", out], capsys)[0] == 0
     assert listing(out) == sorted([*cli.DATA_FILES, MANIFEST_NAME, "mine.png"])
 

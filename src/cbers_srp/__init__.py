@@ -4,7 +4,7 @@ One topic per module (see ``book/design.md`` in the repository):
 ``constants``, ``tle``, ``kepler``, ``frames``, ``orbit``, ``groundtrack``, ``sun``,
 ``shadow``, ``spacecraft``, ``attitude``, ``geometry``, ``plates``, ``fuming_kuga``,
 ``errata``, ``albedo``, ``igrf``, ``torques``, ``torque_models``, ``torque_table``, ``srp``,
-``environment``, ``seasons``, ``plotting``, ``cli``.
+``environment``, ``seasons``, ``momentum``, ``dumping``, ``budget``, ``plotting``, ``cli``.
 """
 
 __all__ = ["__version__"]

@@ -137,13 +137,17 @@ def nodal_period_s(elements, propagator: str = "sgp4") -> float:
     p = elements.period_s
     if propagator != "sgp4":
         return p
-    t = np.linspace(0.0, 3.0 * p, 1801)
+    nodes = _nodes_s(elements, np.linspace(0.0, 3.0 * p, 1801), propagator)
+    return float(np.mean(np.diff(nodes))) if nodes.size >= 2 else p
+
+
+def _nodes_s(elements, t, propagator: str) -> np.ndarray:
+    """The ascending-node times in the span ``t`` (s since the epoch), from the geometry's u."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PropagationRangeWarning)
         _, kept = run_torques(elements, t, ("fk",), propagator=propagator, shadow=None,
                               keep=("u_rad",))
-    nodes = mo.node_crossings_s(t, kept["u_rad"])
-    return float(np.mean(np.diff(nodes))) if nodes.size >= 2 else p
+    return mo.node_crossings_s(t, kept["u_rad"])
 
 
 class SampledOrbits(NamedTuple):
@@ -212,12 +216,7 @@ def sampled_orbits(elements, days: float, *, every_s: float = DAY_S, samples: in
 
 def _first_node_s(elements, propagator: str, period: float) -> float:
     """The first ascending node after the epoch, s (0 when none is found in an orbit)."""
-    t = np.linspace(0.0, 1.05 * period, 1201)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PropagationRangeWarning)
-        _, kept = run_torques(elements, t, ("fk",), propagator=propagator, shadow=None,
-                              keep=("u_rad",))
-    nodes = mo.node_crossings_s(t, kept["u_rad"])
+    nodes = _nodes_s(elements, np.linspace(0.0, 1.05 * period, 1201), propagator)
     return float(nodes[0]) if nodes.size else 0.0
 
 
@@ -248,7 +247,9 @@ def summary_keys(t_s, torques, body_frame, u_rad, period_s, propagator: str,
         values = dict.fromkeys(SUMMARY_KEYS, math.nan)
         values.update(momentum_orbits=0, facet_peak_wheel_Nms=peak[""],
                       fk_peak_wheel_Nms=peak["fk_"], wheel_capacity_Nms=float(capacity_Nms))
-        return [(k, values[k]) for k in SUMMARY_KEYS], f"no whole orbit in the span ({err})"
+        why = ("no whole orbit in the span" if "no whole orbit" in str(err) else
+               "the steps are too long to find the orbits (more than half an orbit)")
+        return [(k, values[k]) for k in SUMMARY_KEYS], why
     bud = mo.momentum_budget(t_s, {"facet": torques[""], "fk": torques["fk_"]}, body_frame, b,
                              capacity_Nms=capacity_Nms)
     f, k = bud.loc["facet"], bud.loc["fk"]

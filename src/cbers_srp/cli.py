@@ -13,11 +13,18 @@ eclipses, and writes into ``DIR``:
     ``key,value`` rows: the satellite, its TLE, the run's settings, the orbit's constants
     (:meth:`cbers_srp.orbit.KeplerOrbit.summary`, the report's Table 6.2) and the run's
     statistics.
+``momentum.csv``
+    ``time_utc``, then :func:`cbers_srp.momentum.momentum_table` of the facet torque (no
+    prefix) and Fuming-Kuga's (``fk_``): ``t_s``, the inertial angular impulse from the first
+    step ``Hx_Nms, Hy_Nms, Hz_Nms, H_norm_Nms`` and the reaction wheels' momentum in body axes
+    ``hw_x_Nms, hw_y_Nms, hw_z_Nms, hw_norm_Nms`` (wheels empty at the first step; sign
+    ``h = +A H``, ``dh/dt = N - omega x h``; issue 13's ``-N`` form differs in sign only).
+    ``orbit_summary.csv`` adds the per-orbit secular build-up (:data:`cbers_srp.budget.SUMMARY_KEYS`).
 ``eclipses.csv``
     :func:`cbers_srp.shadow.eclipse_intervals` with the positions (crossings refined to
     better than 0.1 s), conical shadow; times ISO 8601 UTC, an empty field for an entry or
     exit outside the span.  The geometry of the orbit: written with ``--no-shadow`` too.
-six PNG figures (:data:`FIGURES`)
+seven PNG figures (:data:`FIGURES`)
     drawn by :mod:`cbers_srp.plotting` with matplotlib's Agg backend, from at most
     :data:`MAX_PLOT_POINTS` evenly spaced time steps.
 
@@ -82,15 +89,17 @@ FIGURES = {
     "shadow_torque.png": "Earth's shadow and the facet torque's |N|",
     "ground_track.png": "ground track (Figs 6.2, 6.4, 6.5)",
     "orbit_3d.png": "the orbit in TEME (Figs 6.1, 6.3)",
+    "wheel_momentum.png": "the reaction wheels' momentum, body axes (not in the report)",
 }
 """The figures ``simulate`` writes, by file name."""
 
-DATA_FILES = ("torque.csv", "orbit_summary.csv", "eclipses.csv")
+DATA_FILES = ("torque.csv", "momentum.csv", "orbit_summary.csv", "eclipses.csv")
 OUTPUT_FILES = DATA_FILES + tuple(FIGURES)
 """Every file ``simulate`` writes; any of them already in ``--out`` needs ``--force``."""
 
 MAX_STEPS = 5_000_000
-"""Most time steps per run (the history takes 152 bytes per step in memory, the CSV ~330)."""
+"""Most time steps per run (the history takes 152 bytes per step in memory, the body frames
+72 and the momentum table 136; the CSVs ~330 and ~350)."""
 
 LONG_RUN_STEPS = 200_000
 """From this many time steps a run takes more than a few seconds: progress is shown."""
@@ -296,7 +305,11 @@ def build_parser() -> argparse.ArgumentParser:
             "                      t_s [s since the TLE epoch], angles [deg], shadow [fraction\n"
             "                      of the Sun seen, 0-1], forces [N], torques [N m], body axes\n"
             "  orbit_summary.csv   key,value: satellite, TLE, settings, orbit constants [km,\n"
-            "                      km/s, s] (report Table 6.2), run statistics\n"
+            "                      km/s, s] (report Table 6.2), run statistics, the secular\n"
+            "                      build-up per orbit [N m s] and the wheels it fills (assumed)\n"
+            "  momentum.csv        time_utc, t_s, then for the facet model and Fuming-Kuga (fk_):\n"
+            "                      the inertial angular impulse Hx/Hy/Hz/H_norm [N m s] and the\n"
+            "                      wheels' momentum in body axes hw_x/hw_y/hw_z/hw_norm [N m s]\n"
             "  eclipses.csv        eclipse entries/exits [ISO 8601 UTC], durations [s]\n"
             + "".join(f"  {k:<34} {v}\n" for k, v in FIGURES.items()) +
             "\nThe span is --days days when given, else --orbits orbital periods (86400 s / the\n"
@@ -756,8 +769,26 @@ def _compute(tle, t_s, args, progress):
         hist, kept = run_torques(tle, t_s, TORQUE_HISTORY_INCLUDE, propagator=args.propagator,
                                  shadow="conical", shadow_in_torque=not args.no_shadow,
                                  chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
-                                 keep=("r_km", "r_sun_km", "shadow"), progress=progress.update)
-    return hist, kept["r_km"], kept["r_sun_km"], kept["shadow"]
+                                 keep=("r_km", "r_sun_km", "shadow", "body_frame"),
+                                 progress=progress.update)
+    return hist, kept["r_km"], kept["r_sun_km"], kept["shadow"], kept["body_frame"]
+
+
+def _momentum(hist, body_frame, tle, args):
+    """The momentum table (momentum.csv), the summary's momentum rows and a note."""
+    from . import budget, momentum
+
+    torques = momentum.torques_from_table(hist, ("", "fk_"))
+    t_s = hist["t_s"].to_numpy()
+    table = momentum.momentum_table(t_s, torques, body_frame)
+    rows, note = budget.summary_keys(t_s, torques, body_frame,
+                                     np.radians(hist["arg_latitude_deg"].to_numpy()),
+                                     tle.period_s, args.propagator)
+    return table, rows, note
+
+
+def _write_momentum_csv(st, table, t_utc, progress):
+    _write_rows(st, "momentum.csv", table.columns, table.to_numpy(), t_utc, progress)
 
 
 def _write_torque_csv(st, hist, progress):
@@ -765,13 +796,18 @@ def _write_torque_csv(st, hist, progress):
 
     if tuple(hist.columns) != TORQUE_HISTORY_COLUMNS:  # pragma: no cover - a bug
         raise AssertionError("the torque table's columns are not TORQUE_HISTORY_COLUMNS")
-    block = hist.to_numpy()  # the table's own (N, ncol) view, no copy
-    t_utc = hist.index.to_numpy()
+    # the table's own (N, ncol) view, no copy
+    _write_rows(st, "torque.csv", TORQUE_HISTORY_COLUMNS, hist.to_numpy(), hist.index.to_numpy(),
+                progress)
+
+
+def _write_rows(st, name, columns, block, t_utc, progress):
+    """``time_utc`` then ``columns``, one row of ``block`` per time, numbers as ``repr``."""
     unit = _time_unit(t_utc)
     n = len(block)
-    progress.start("writing torque.csv")
-    with st.open("torque.csv") as f:
-        f.write(",".join(("time_utc",) + TORQUE_HISTORY_COLUMNS) + "\n")
+    progress.start(f"writing {name}")
+    with st.open(name) as f:
+        f.write(",".join(("time_utc",) + tuple(columns)) + "\n")
         for i0 in range(0, n, _CSV_ROWS_PER_WRITE):
             i1 = min(i0 + _CSV_ROWS_PER_WRITE, n)
             times = _iso(t_utc[i0:i1], unit).tolist()
@@ -816,7 +852,7 @@ def _write_eclipses(st, ecl):
         f.write(buf.getvalue())
 
 
-def _write_figures(st, hist, r_sat, t_utc, tle, span_text, progress):
+def _write_figures(st, hist, r_sat, t_utc, tle, span_text, progress, wheels):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -854,6 +890,10 @@ def _write_figures(st, hist, r_sat, t_utc, tle, span_text, progress):
                                               title=f"{name}: ground track over {span_text}")
         if key == "orbit_3d.png":
             return plotting.plot_orbit_3d(r, title=f"{name}: orbit (TEME) over {span_text}")
+        if key == "wheel_momentum.png":
+            return plotting.plot_wheel_momentum(
+                wheels.iloc[::stride], {"": "facet model", "fk_": "Fuming & Kuga"},
+                title=f"{name}: reaction-wheel momentum over {span_text}")
         raise AssertionError(key)  # pragma: no cover
 
     for k, key in enumerate(FIGURES, start=1):
@@ -895,26 +935,32 @@ def _simulate_locked(args, stdout, stderr, tle, origin, t_s, start64, span_s, wh
         stderr.flush()
 
     progress = _Progress(stderr, args.progress, t_s.size)
-    hist, r_sat, r_sun, frac = _compute(tle, t_s, args, progress)
+    hist, r_sat, r_sun, frac, body_frame = _compute(tle, t_s, args, progress)
     t_utc = hist.index.to_numpy()
+    wheels, momentum_rows, momentum_note = _momentum(hist, body_frame, tle, args)
+    del body_frame
     ecl = eclipse_intervals(t_utc, frac, r_sat_km=r_sat, r_sun_km=r_sun, model="conical")
     stats = _run_stats(hist, frac, ecl)
     name = tle.name.strip() or "(no name)"
     cbers = is_cbers4a(tle)
     rows = _summary_rows(args, tle, origin, name, cbers, start64, t_utc, span_s, stats)
+    rows += momentum_rows
+    stats["momentum"] = (dict(momentum_rows), momentum_note)
 
     span_text = _fmt_span(float(t_s[-1] - t_s[0]))
     out_dir = args.out
     with Staging(out_dir) as st:
         with _writing(out_dir, "torque.csv"):
             _write_torque_csv(st, hist, progress)
+        with _writing(out_dir, "momentum.csv"):
+            _write_momentum_csv(st, wheels, t_utc, progress)
         with _writing(out_dir, "orbit_summary.csv"):
             _write_key_value(st, "orbit_summary.csv", rows)
         with _writing(out_dir, "eclipses.csv"):
             _write_eclipses(st, ecl)
         if not args.no_figures:
             with _writing(out_dir, None):
-                _write_figures(st, hist, r_sat, t_utc, tle, span_text, progress)
+                _write_figures(st, hist, r_sat, t_utc, tle, span_text, progress, wheels)
         # Everything that can fail comes before the commit: the files flushed to disk, then
         # the summary on stdout.  Only then do the files appear (and the earlier run's go).
         with _writing(out_dir, None):
@@ -1000,6 +1046,7 @@ def _summary_lines(args, tle, origin, name, cbers, start64, t_utc, what, s, ecl,
         out.append(f"  eclipses:   {len(ecl)} ({int(s['complete'].sum())} complete); {mu}")
     else:
         out.append("  eclipses:   none in the span")
+    out.append(_momentum_line(*s["momentum"]))
     out.append(f"  wrote:      {len(written)} files to {_printable(str(args.out))}: "
                f"{', '.join(written)}")
     if removed:
@@ -1010,6 +1057,19 @@ def _summary_lines(args, tle, origin, name, cbers, start64, t_utc, what, s, ecl,
                    "Fuming-Kuga model and the CBERS-4A facet model hold only for CBERS-4A; the "
                    "torques above are CBERS-4A's on this orbit")
     return out
+
+
+def _momentum_line(m: dict, note) -> str:
+    """The summary's momentum line: the secular build-up per orbit and when it fills wheels
+    of the assumed capacity (cbers_srp.momentum.WHEEL_CAPACITY_SOURCE)."""
+    if note:
+        return (f"  momentum:   {note}; the per-orbit keys are empty; peak |h| facet "
+                f"{m['facet_peak_wheel_Nms']:.3g} N m s, FK {m['fk_peak_wheel_Nms']:.3g} N m s")
+    fill = m["facet_time_to_capacity_secular_s"]
+    full = f"full in {fill / 3600:.3g} h" if math.isfinite(fill) else "never full"
+    return (f"  momentum:   facets {m['facet_impulse_per_orbit_Nms']:.3g} N m s per orbit "
+            f"(secular, {m['momentum_orbits']} orbit(s)), FK {m['fk_impulse_per_orbit_Nms']:.3g}; "
+            f"wheels of {m['wheel_capacity_Nms']:g} N m s (assumed) {full}")
 
 
 # --------------------------------------------------------------------------- stdout
