@@ -1,0 +1,52 @@
+"""Each chapter notebook executed once per test session (fast mode, no display), shared by
+tests/test_notebooks.py (does it run?) and tests/test_exercises.py (are its worked solutions
+right?), so that the five chapters run once, not twice."""
+
+from __future__ import annotations
+
+import ast
+import functools
+import os
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+_ENV = {"CBERS_SRP_FAST": "1", "MPLBACKEND": "Agg"}
+
+
+@functools.cache
+def executed(path: Path) -> nbformat.NotebookNode:
+    """The notebook at ``path`` run top to bottom in a fresh kernel (fast mode); raises
+    nbclient's CellExecutionError, naming the cell, on any error."""
+    nb = nbformat.read(path, as_version=4)
+    saved = {k: os.environ.get(k) for k in _ENV}
+    os.environ.update(_ENV)               # the kernel inherits the environment it starts in
+    try:
+        NotebookClient(nb, timeout=600, kernel_name="python3",
+                       resources={"metadata": {"path": str(path.parent)}}).execute()
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return nb
+
+
+def glued(nb: nbformat.NotebookNode) -> dict[str, object]:
+    """Every value the executed notebook glued (myst-nb ``glue``), by name: numbers and
+    strings as Python values read back from their text/plain form."""
+    out: dict[str, object] = {}
+    for cell in nb.cells:
+        for o in cell.get("outputs", []):
+            name = o.get("metadata", {}).get("scrapbook", {}).get("name")
+            if name is None:
+                continue
+            meta = o["metadata"]["scrapbook"]
+            text = o.get("data", {}).get(meta.get("mime_prefix", "") + "text/plain", "")
+            try:
+                out[name] = ast.literal_eval(text)
+            except (ValueError, SyntaxError):
+                out[name] = text
+    return out
