@@ -192,3 +192,97 @@ def test_ch03_penumbra_of_a_circular_orbit_in_the_sun_plane(ch03):
     n = math.sqrt(MU_KM3_S2 / ch03["ex3_4_radius_km"] ** 3)
     want = 2 * math.asin(R_SUN_KM / ch03["ex3_4_sun_distance_km"]) / n
     assert abs(ch03["ex3_4_penumbra_s"] - want) < 0.02
+
+
+# --- chapter 04: the simulation -----------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def ch04():
+    return _answers("04-simulation")
+
+
+def _sun_unit_low_precision(jd: float) -> np.ndarray:
+    """The Sun's direction, mean equator and equinox of date, from the Astronomical Almanac's
+    low-precision formulae (about 0.01 deg; Vallado 2013 Algorithm 29 uses the same)."""
+    n = jd - 2451545.0
+    g = math.radians(357.528 + 0.9856003 * n)
+    lam = math.radians(280.460 + 0.9856474 * n + 1.915 * math.sin(g) + 0.020 * math.sin(2 * g))
+    eps = math.radians(23.439 - 4e-7 * n)
+    return np.array([math.cos(lam), math.cos(eps) * math.sin(lam), math.sin(eps) * math.sin(lam)])
+
+
+def test_ch04_eclipse_free_beta(ch04):
+    want = math.degrees(math.asin(R_EARTH_KM / ch04["ex4_1_radius_km"]))
+    assert abs(ch04["ex4_1_beta_star_deg"] - want) < 1e-6
+
+
+def test_ch04_amplitude_grows_linearly_with_the_yoke(ch04):
+    """N = r_cp x F with F fixed: equal steps of yoke give equal steps of amplitude (1e-3)."""
+    y, a = np.array(ch04["ex4_2_yokes_m"]), np.array(ch04["ex4_2_amplitude_ratios"])
+    steps = np.diff(a) / np.diff(y)
+    assert steps.min() > 0 and abs(steps[1] / steps[0] - 1.0) < 1e-3
+
+
+def test_ch04_eclipse_duration_from_the_beta_angle(ch04, tle):
+    """beta from python-sgp4's orbit normal and a low-precision Sun (0.02 deg); the closed form
+    T/pi acos(sqrt(1 - (R/r)^2) / cos beta) against the solution's formula (0.5 s) and against
+    its SGP4 eclipses in the cylindrical shadow (2 s: the orbit's eccentricity and the turning
+    plane)."""
+    from sgp4.api import Satrec
+
+    sat = Satrec.twoline2rv(tle.line1, tle.line2)
+    err, r, v = sat.sgp4(sat.jdsatepoch, sat.jdsatepochF)
+    assert err == 0
+    h = np.cross(r, v)
+    s = _sun_unit_low_precision(sat.jdsatepoch + sat.jdsatepochF)
+    beta = math.asin(float(h @ s) / np.linalg.norm(h))
+    assert abs(ch04["ex4_3_beta_deg"] - math.degrees(beta)) < 0.02
+    period_s = 86400.0 / tle.mean_motion_rev_day
+    want = period_s / math.pi * math.acos(math.sqrt(1 - (R_EARTH_KM / tle.semi_major_axis_km) ** 2)
+                                          / math.cos(beta))
+    assert abs(ch04["ex4_3_formula_s"] - want) < 0.5
+    assert abs(ch04["ex4_3_sgp4_s"] - want) < 2.0
+
+
+def test_ch04_fuming_kuga_half_orbit_impulse(ch04):
+    """(2 c1 + pi c0 - pi/2 c2) / n with report Eq. 5.12's printed coefficients, 1e-6 N m s
+    (a millionth of the answer; the solution uses the trapezoid rule)."""
+    c1, c0, c2 = 4.64e-4, 3.71e-7, 3.84e-6                      # report Eq. 5.12, N m
+    n = 2 * math.pi / ch04["ex4_4_period_s"]
+    want = (2 * c1 + math.pi * c0 - math.pi / 2 * c2) / n
+    assert abs(ch04["ex4_4_impulse_Nms"] - want) < 1e-6
+
+
+# --- chapter 05: the environment ----------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def ch05():
+    return _answers("05-environment")
+
+
+def test_ch05_magnetic_torque_is_linear_in_the_dipole(ch05):
+    assert abs(ch05["ex5_1_ratio"] - 2.0) < 1e-9
+
+
+def test_ch05_drag_grows_with_solar_activity(ch05):
+    """The thermosphere expands with solar ultraviolet: at a fixed orbit the density, and
+    the drag torque against the unchanged SRP torque, rise with F10.7 (NRLMSIS)."""
+    f107, ratio = np.array(ch05["ex5_2_f107_sfu"]), np.array(ch05["ex5_2_aero_over_srp"])
+    assert (np.diff(f107) > 0).all() and (np.diff(ratio) > 0).all()
+
+
+def test_ch05_gravity_gradient_of_a_pitched_satellite(ch05):
+    """(3 mu / r^3) (I_z - I_x) sin(phi) cos(phi) about y_b, nothing about x_b and z_b."""
+    ix, _, iz = ch05["ex5_3_inertia_diag_kg_m2"]
+    assert ch05["ex5_3_inertia_offdiag_kg_m2"] < 1e-9
+    phi = math.radians(ch05["ex5_3_pitch_deg"])
+    want = 3 * MU_KM3_S2 / ch05["ex5_3_radius_km"] ** 3 * (iz - ix) * math.sin(phi) * math.cos(phi)
+    nx, ny, nz = ch05["ex5_3_torque_Nm"]
+    assert abs(abs(ny) - abs(want)) < 1e-12 * abs(want)
+    assert abs(nx) < 1e-15 and abs(nz) < 1e-15
+
+
+def test_ch05_magnetic_torque_falls_as_a_dipole(ch05, tle):
+    """(a / (a + lift))^3 within 1 %: the dipole term of IGRF dominates in low orbit."""
+    a = tle.semi_major_axis_km
+    assert abs(ch05["ex5_4_torque_ratio"] / (a / (a + ch05["ex5_4_lift_km"])) ** 3 - 1.0) < 0.01

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import nbformat
@@ -41,13 +42,41 @@ def test_notebook_executes(path):
     notebook_run.executed(path)  # raises CellExecutionError, naming the cell, on any error
 
 
+EXERCISE = re.compile(r"^(\d+)\. \*\*\((easy|medium|hard)(, on paper|, open question)?\)\*\*", re.M)
+FOLDED = re.compile(r"^:::\{admonition\} (?:Solution|Discussion) (\d+)\n:class: dropdown$", re.M)
+
+
+def _exercises(md: str) -> list[tuple[int, str, str]]:
+    """(number, level, kind) of each exercise of the '## Exercises' section."""
+    section = md.split("## Exercises", 1)[1].split("\n## ", 1)[0]
+    return [(int(n), level, kind.strip(", ")) for n, level, kind in EXERCISE.findall(section)]
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_ends_with_exercises_and_folded_solutions(path):
-    """Each chapter has exercises whose worked solutions run when the book builds and are
-    folded in the HTML (a dropdown admonition for the text, a hide-cell tag for the code)."""
+    """Each chapter has at least four exercises for a course, each marked easy, medium or hard,
+    at least one derivation on paper and one open question, and a folded solution (a dropdown
+    admonition) for each; the worked solutions' code runs when the book builds and is folded
+    (hide-cell). tests/test_exercises.py checks what the solutions compute."""
     nb = nbformat.read(path, as_version=4)
     md = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
     assert "## Exercises" in md, f"{path.name}: no '## Exercises' section"
-    assert ":class: dropdown" in md, f"{path.name}: no folded (dropdown) solution text"
+    exercises = _exercises(md)
+    numbers = [n for n, _, _ in exercises]
+    assert len(exercises) >= 4, f"{path.name}: {len(exercises)} graded exercises, a course needs four"
+    assert numbers == list(range(1, len(numbers) + 1)), f"{path.name}: exercises numbered {numbers}"
+    body = md.split("## Exercises", 1)[1].split("\n## ", 1)[0]
+    listed = re.findall(r"^(\d+)\. ", body, re.M)
+    assert len(listed) == len(exercises), f"{path.name}: an exercise without its easy/medium/hard label"
+    kinds = [k for _, _, k in exercises]
+    assert "on paper" in kinds, f"{path.name}: no derivation on paper"
+    assert kinds.count("open question") == 1, f"{path.name}: needs exactly one open question"
+    folded = sorted(int(n) for n in FOLDED.findall(md))
+    assert folded == numbers, f"{path.name}: folded solutions {folded} for exercises {numbers}"
     hidden = [c for c in nb.cells if c.cell_type == "code" and "hide-cell" in c.metadata.get("tags", [])]
     assert hidden, f"{path.name}: no solution code cell tagged hide-cell"
+
+
+def test_the_exercise_check_can_fail():
+    md = "## Exercises\n\n1. **(easy)** a\n2. no label\n3. **(tough)** c\n\n## Summary\n"
+    assert _exercises(md) == [(1, "easy", "")]
