@@ -59,7 +59,7 @@ HASHLIKE = re.compile(r"^[\w./-]*[0-9a-f]{16,}[\w./-]*$")
 # "Eq. 3.4", "Figs 6.6-6.8", "Table 6.2", "Sec. 5.4", "chapters 4 and 6.1", "Example 2-1",
 # "Eq. 3.16a-e and g", "Figures 6.11, 6.12 and 6.13": references, not values.
 _REF_WORD = (r"(?:Eqs?|Equations?|Figs?|Figures?|Tables?|Secs?|Sections?|Chapters?|Ch|"
-             r"Examples?|Algorithms?|Appendix|Problems?|Exercises?|Solutions?|Notes?|"
+             r"Examples?|Algorithms?|Appendix|Problems?|Exercises?|Solutions?|Discussions?|Notes?|"
              r"Columns?|Lines?|Rows?|"
              # Portuguese, in the report's own words
              r"Equaç(?:ão|ões)|Figuras?|Tabelas?|Seç(?:ão|ões)|Capítulos?)")
