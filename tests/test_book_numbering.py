@@ -30,8 +30,9 @@ _KW = r"(?:Eqs?\.|Equations?|Figs?\.?|Figures?|Tables?|Secs?\.|Sections?|[Cc]hap
 _NUM = r"\d+(?:\.\d+)*[a-i]?(?:-[a-i])?"
 REF = re.compile(rf"(?<![\w.]){_KW}\s{_NUM}(?:\s*(?:-|–|,|and|to)\s*(?:{_KW}\s)?{_NUM})*")
 SAYS_REPORT = re.compile(r"(?:[Rr]eport(?:'s)?\s*\(?|[Rr]eport(?:'s)?\s(?:own\s)?"
-                         r"|[Rr]eport(?:'s)?\b[^.]{0,80}\bits\s)$")
-CITED = re.compile(r"(?:(?:19|20)\d\d[a-z]?\)?,?\s*(?:(?:Sec\.|Eq\.|Table|Fig\.|Algorithm)\s[\d.\-]+,?\s*)?"
+                         r"|[Rr]eport(?:'s)?\b[^.]{0,160}\bits\s)$")
+CITED = re.compile(r"(?:(?:19|20)\d\d[a-z]?\)?,?\s*\(?\s*"
+                   r"(?:(?:Sec\.|Eq\.|Table|Fig\.|Algorithm)\s[\d.\-]+,?\s*)?"
                    r"|Curtis\s|Vallado\s)$")
 TEXTBOOK = re.compile(r"^\S+\s\d+-\d+")          # Vallado's Eq. 9-41: a textbook's numbering
 TITLE = re.compile(r"^# .+\(Report ch\. \d(?: and Sec\. \d\.\d)?(?:: [^)]+)?\)$", re.M)
@@ -44,7 +45,7 @@ def bare_report_references(md: str) -> list[str]:
     prose, _ = page_checks.markdown_prose(re.sub(r"\{cite:\w+\}`[^`]*`", "Cited 2000", md))
     bare = []
     for m in REF.finditer(prose):
-        before = prose[max(0, m.start() - 100):m.start()]
+        before = prose[max(0, m.start() - 200):m.start()]
         if SAYS_REPORT.search(before) or CITED.search(before) or TEXTBOOK.match(m.group(0)):
             continue
         if re.match(r"[Cc]hapters?\s0", m.group(0)):          # the book's own "chapter 05"

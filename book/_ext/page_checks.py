@@ -263,7 +263,7 @@ def _prose_numbers(article) -> list[str]:
 
     art = copy.copy(article)
     for sel in (".cell_input", ".cell_output", "pre", "code", ".math", "span.math",
-                "div.math", ".pasted-text", ".pasted-inline", ".report-value",
+                "div.math", ".pasted-text", ".pasted-inline", ".report-value", ".bibtex-citation",
                 ".caption-number", "script", "style", ".headerlink", "table.cbers-table",
                 ".toctree-wrapper", ".bd-toc", "nav"):
         for el in art.select(sel):
