@@ -6,7 +6,6 @@ chapters:
   - file: notebooks/03-srp-theory
   - file: notebooks/04-simulation
   - file: notebooks/05-environment
-  - file: book/interactive
   - file: book/errata
   - file: book/notation
   - file: book/glossary
