@@ -187,8 +187,8 @@ def test_ch03_perfect_mirror_feels_2PA(ch03):
 
 
 def test_ch03_penumbra_of_a_circular_orbit_in_the_sun_plane(ch03):
-    """2 a / n, a = asin(R_sun / d) (IAU 2015 solar radius), within 0.02 s (the solution's
-    0.01 s sampling; the package's 696000 km radius moves it by 4 ms)."""
+    """2 a / n, a = asin(R_sun / d) (IAU 2015 solar radius), within 0.02 s (the solution samples
+    a thousandth of a second; the package's 696000 km radius moves the answer by 4 ms)."""
     n = math.sqrt(MU_KM3_S2 / ch03["ex3_4_radius_km"] ** 3)
     want = 2 * math.asin(R_SUN_KM / ch03["ex3_4_sun_distance_km"]) / n
     assert abs(ch03["ex3_4_penumbra_s"] - want) < 0.02
