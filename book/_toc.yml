@@ -7,7 +7,6 @@ chapters:
   - file: notebooks/04-simulation
   - file: notebooks/05-environment
   - file: notebooks/06-momentum
-  - file: book/interactive
   - file: book/errata
   - file: book/notation
   - file: book/glossary
