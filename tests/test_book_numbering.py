@@ -1,7 +1,8 @@
-"""Numbering that cannot confuse: the book's chapters are numbered 01-05, the report's
+"""Numbering that cannot confuse: the book's chapters are numbered 01-06, the report's
 chapters 1-7, and both have equations, figures and tables with numbers like 3.4 and 6.1.
 
-Each chapter's title names the report's chapter in one form, "(Report ch. N ...)", and
+Each chapter's title names the report's chapter in one form, "(Report ch. N ...)" (or
+"(not in the report)" for the book's own momentum chapter), and
 wherever the prose means the report it says so: "report Eq. 5.5", "report Fig. 6.10",
 "report ch. 4", "the report's Table 6.1". A bare "Eq. 5.5" or "chapter 5" in the prose of a
 chapter, the introduction or the errata page fails here; textbook references (a citation's
@@ -23,7 +24,8 @@ sys.path.insert(0, str(ROOT / "book" / "_ext"))
 import page_checks  # noqa: E402
 
 CHAPTERS = [ROOT / "notebooks" / f"{n}.ipynb" for n in
-            ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment")]
+            ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment",
+             "06-momentum")]
 PAGES = [ROOT / "book" / "intro.md", ROOT / "book" / "errata.md"]
 
 _KW = r"(?:Eqs?\.|Equations?|Figs?\.?|Figures?|Tables?|Secs?\.|Sections?|[Cc]hapters?|ch\.)"
@@ -35,7 +37,7 @@ CITED = re.compile(r"(?:(?:19|20)\d\d[a-z]?\)?,?\s*\(?\s*"
                    r"(?:(?:Sec\.|Eq\.|Table|Fig\.|Algorithm)\s[\d.\-]+,?\s*)?"
                    r"|Curtis\s|Vallado\s)$")
 TEXTBOOK = re.compile(r"^\S+\s\d+-\d+")          # Vallado's Eq. 9-41: a textbook's numbering
-TITLE = re.compile(r"^# .+\(Report ch\. \d(?: and Sec\. \d\.\d)?(?:: [^)]+)?\)$", re.M)
+TITLE = re.compile(r"^# .+\((?:Report ch\. \d(?: and Sec\. \d\.\d)?(?:: [^)]+)?|not in the report)\)$", re.M)
 
 
 def bare_report_references(md: str) -> list[str]:

@@ -12,7 +12,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTERS = [ROOT / "notebooks" / f"{n}.ipynb" for n in
-            ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment")]
+            ("01-frames", "02-orbit", "03-srp-theory", "04-simulation", "05-environment",
+             "06-momentum")]
 TERM = re.compile(r"\{term\}`(?:[^`<]*<([^>`]+)>|([^`]+))`")
 
 
