@@ -86,7 +86,7 @@ KNOCKE_PERIOD_DAYS = 365.25
 # (tests/test_albedo.py::test_rings_converge_on_cbers4a_with_knocke_coefficients).
 DEFAULT_N_RINGS = 3
 
-_EPOCH_CHUNK = 8192  # epochs per chunk: (chunk, 37, 8) temporaries of 2.4 MB each
+_EPOCH_CHUNK = 2048  # epochs per chunk: (chunk, 37, 8) temporaries of 2.4 MB each
 
 
 class KnockeCoefficients(NamedTuple):
@@ -313,53 +313,123 @@ def _array_angles(array_angle_rad, spacecraft, r, rs, a):
                                         spacecraft.array_zero_normal))
 
 
+def _rings(grid):
+    """The ring structure of a grid (:func:`ring_grid`): the edges (fractions of eta0,
+    increasing, from 0), each element's ring, whether it is the cap, cos and sin of its
+    azimuth and its azimuth width."""
+    eta_in, eta_out, psi, dpsi = grid
+    edges = np.unique(np.concatenate([eta_in, eta_out]))
+    ring = np.searchsorted(edges, eta_in)
+    return edges, ring, eta_in == 0.0, np.cos(psi), np.sin(psi), dpsi
+
+
+def _ring_geometry(rnc, edges, re):
+    """Per ring (R, T): the element's solid angle over its azimuth width, the cosine and
+    sine of its nadir angle eta (the solid-angle centroid; the cap by the nadir), and the
+    cosine and sine of the central angle lambda = asin((r / R) sin eta) - eta of its ground
+    point, without trigonometry past the edges' cosines."""
+    eta0 = np.arcsin(re / rnc)                                        # (T,)
+    c_edge = np.cos(edges[:, None] * eta0)                            # (R + 1, T)
+    c_in, c_out = c_edge[:-1], c_edge[1:]
+    dcos = c_in - c_out
+    ce = 0.5 * (c_in + c_out)
+    ce[0] = 1.0                                                       # the cap: the nadir
+    se = np.sqrt(np.maximum(1.0 - ce * ce, 0.0))
+    q = np.minimum(se * (rnc / re), 1.0)                              # sin(lambda + eta)
+    cq = np.sqrt(1.0 - q * q)
+    return dcos, ce, se, cq * ce + q * se, q * ce - cq * se
+
+
+def _dot_rows(a, b):
+    """sum_j a[j] b[j] for (J, T) arrays, in element order for every epoch (T,)."""
+    return np.einsum("jt,jt->t", a, b)
+
+
 def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
     """((albedo force, torque), (infrared force, torque)) per facet, (T, K, 3) each, for one
-    chunk of epochs (the module docstring's grid and model)."""
-    eta_in, eta_out, psi, dpsi = grid
-    cap = eta_in == 0.0
-    cpsi, spsi = np.cos(psi), np.sin(psi)
-    eta0 = np.arcsin(re / rnc)                                        # (T,)
-    c_in = np.cos(eta0[:, None] * eta_in)                             # (T, J)
-    c_out = np.cos(eta0[:, None] * eta_out)
-    omega = dpsi * (c_in - c_out)
-    # Solid-angle centroid in cos(eta); the cap is represented by the nadir.
-    ce = np.where(cap, 1.0, 0.5 * (c_in + c_out))
-    eta = np.arccos(ce)
-    se = np.sin(eta)
-    # Light direction (satellite -> element) in body axes: nadir is +z_b.
-    s_body = np.stack([se * cpsi, se * spsi, ce], axis=-1)            # (T, J, 3)
-    # Ground point: central angle lambda on the side of the azimuth psi.
-    lam = np.arcsin(np.minimum((rnc / re)[:, None] * se, 1.0)) - eta
-    cl, sl = np.cos(lam), np.sin(lam)
+    chunk of epochs (the module docstring's grid and model).  Arrays are (J, T), epochs on
+    the contiguous axis, and every sum over elements runs in element order."""
+    edges, ring, cap, cpsi, spsi, dpsi = _rings(grid)
+    cpsi, spsi, dpsi = cpsi[:, None], spsi[:, None], dpsi[:, None]
+    dcos, ce_r, se_r, cl_r, sl_r = _ring_geometry(rnc, edges, re)
+    ce, se, cl, sl = ce_r[ring], se_r[ring], cl_r[ring], sl_r[ring]
+    omega = dcos[ring] * dpsi
+    # Light direction (satellite -> element) in body axes: nadir is +z_b, azimuth from x_b.
+    s = (se * cpsi, se * spsi, ce)
+    # The ground point p = cos(lambda) r_hat + sin(lambda) (cos psi x_b + sin psi y_b):
+    # only its cosine to the Sun and its z (the sine of its latitude) are needed.
     rhat = rc / rnc[:, None]
-    xb, yb = ac[:, 0], ac[:, 1]
-    horiz = cpsi[None, :, None] * xb[:, None, :] + spsi[None, :, None] * yb[:, None, :]
-    p_hat = cl[..., None] * rhat[:, None, :] + sl[..., None] * horiz   # (T, J, 3)
     sun_n = np.sqrt(np.einsum("ij,ij->i", rsc, rsc))
-    cos_sun = np.einsum("tjk,tk->tj", p_hat, rsc / sun_n[:, None])
+    sun_hat = rsc / sun_n[:, None]
+    xb, yb = ac[:, 0], ac[:, 1]
+
+    def ground(ru, xu, yu):  # p . u from r_hat . u, x_b . u, y_b . u (T,)
+        h = cpsi * xu
+        h += spsi * yu
+        h *= sl
+        h += cl * ru
+        return h
+
+    cos_sun = ground(*(np.einsum("ij,ij->i", e, sun_hat) for e in (rhat, xb, yb)))
+    sin_lat = np.clip(ground(rhat[:, 2], xb[:, 2], yb[:, 2]), -1.0, 1.0)
     irr = s0 * (AU_KM / sun_n) ** 2                                   # S at the Earth, W/m^2
-    sin_lat = np.clip(p_hat[..., 2], -1.0, 1.0)
     w = 2.0 * np.pi / KNOCKE_PERIOD_DAYS * days
-    cw, sw = np.cos(w)[:, None], np.sin(w)[:, None]
+    cw, sw = np.cos(w), np.sin(w)
     p2 = 1.5 * sin_lat * sin_lat - 0.5
     alb = coef.a0 + (coef.c0 + coef.c1 * cw + coef.c2 * sw) * sin_lat + coef.a2 * p2
     emi = coef.e0 + (coef.k0 + coef.k1 * cw + coef.k2 * sw) * sin_lat + coef.e2 * p2
     # Pressures (M / pi) Omega / c of each element, Pa: reflected and emitted.
-    k = (irr / (np.pi * C_M_S))[:, None] * omega
+    k = irr / (np.pi * C_M_S) * omega
+    pressures = (k * alb * np.maximum(cos_sun, 0.0), k * emi * 0.25)
     normals = spacecraft.facet_normals(alpha)                          # (T, K, 3)
-    lit = np.maximum(np.einsum("tji,tki->tjk", s_body, normals), 0.0)  # (T, J, K)
-    return tuple(_facet_forces(p, lit, s_body, normals, spacecraft)
-                 for p in (k * alb * np.maximum(cos_sun, 0.0), k * emi * 0.25))
+    t, n_facets = rc.shape[0], normals.shape[1]
+    out = [(np.zeros((t, n_facets, 3)), np.zeros((t, n_facets, 3))) for _ in pressures]
+    for kf in range(n_facets):
+        lit = _lit(spacecraft, kf, normals[:, kf], s)
+        if lit is None:
+            continue
+        shapes = [lit * s[i] for i in range(3)] + [lit * lit, lit]
+        for (force, torque), p in zip(out, pressures, strict=True):
+            _facet_force(spacecraft, kf, normals[:, kf], [_dot_rows(p, x) for x in shapes],
+                         force[:, kf], torque[:, kf])
+    return tuple(out)
 
 
-def _facet_forces(p, lit, s_body, normals, spacecraft):
-    """plate_force_N summed over the elements of pressure p (T, J): F_k = -A [(1 - Cs)
-    sum_j w s_j + 2 (Cs sum_j w cos + Cd/3 sum_j w) n_k], w = p_j cos_jk (cos > 0); and
-    the torques r_cp x F.  Each (T, K, 3)."""
-    cs, cd = spacecraft.specular, spacecraft.diffuse
-    wgt = p[:, :, None] * lit
-    v = np.einsum("tjk,tji->tki", wgt, s_body)                        # (T, K, 3)
-    q = cs * np.einsum("tjk,tjk->tk", wgt, lit) + (cd / 3.0) * wgt.sum(axis=1)
-    f = -spacecraft.area_m2[:, None] * ((1.0 - cs)[:, None] * v + 2.0 * q[..., None] * normals)
-    return f, np.cross(spacecraft.r_cp_m, f)
+def _lit(spacecraft, kf, normal, s):
+    """cos(incidence) of every element's light on facet ``kf``, 0 where it comes from
+    behind (J, T); None where no element lights it.  A fixed facet's normal is the same at
+    every epoch: its zero components are left out."""
+    fixed = not spacecraft.articulated[kf]
+    lit = None
+    for i in range(3):
+        if fixed:
+            c = float(spacecraft.normals[kf, i])
+            if c == 0.0:
+                continue
+            term = s[i] * c
+        else:
+            term = s[i] * normal[:, i]
+        lit = term if lit is None else np.add(lit, term, out=lit)
+    if lit is None:
+        return None
+    np.maximum(lit, 0.0, out=lit)
+    return lit if lit.any() else None
+
+
+def _facet_force(spacecraft, kf, normal, sums, force, torque):
+    """plate_force_N summed over the elements, for facet ``kf``: with w = p cos, ``sums``
+    are sum_j w s_j (three components), sum_j w cos and sum_j w (T,), and
+    F = -A [(1 - Cs) sum_j w s_j + 2 (Cs sum_j w cos + Cd/3 sum_j w) n]; and r_cp x F.
+    Written into ``force`` and ``torque`` (T, 3)."""
+    cs, cd = float(spacecraft.specular[kf]), float(spacecraft.diffuse[kf])
+    area = float(spacecraft.area_m2[kf])
+    q = cs * sums[3] + (cd / 3.0) * sums[4]
+    q *= 2.0
+    for i in range(3):
+        f = (1.0 - cs) * sums[i]
+        f += q * normal[:, i]
+        f *= -area
+        force[:, i] = f
+    r = [float(x) for x in spacecraft.r_cp_m[kf]]
+    for i, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):  # r x F
+        torque[:, i] = r[a] * force[:, b] - r[b] * force[:, a]
