@@ -35,7 +35,7 @@ IGRF14_PATH = pathlib.Path(__file__).resolve().parent / "data" / "igrf" / "IGRF1
 
 IGRF_RADIUS_KM = 6371.2  # IGRF's reference radius a (Alken et al. 2021, Eq. 1)
 
-_CHUNK = 4096  # epochs per chunk: (4096, 104) temporaries stay in cache
+_CHUNK = 512  # epochs per chunk: the (14, 14, 512) temporaries stay in cache
 
 
 class ShcModel(NamedTuple):
@@ -94,23 +94,45 @@ def schmidt_legendre(theta_rad, n_max: int):
     ``P_n^n = sqrt((2n - 1) / (2n)) sin theta P_{n-1}^{n-1}`` (n >= 2) and, for n > m,
     ``P_n^m = [(2n - 1) cos theta P_{n-1}^m - sqrt((n - 1)^2 - m^2) P_{n-2}^m] /
     sqrt(n^2 - m^2)``; the derivatives by differentiating each step.  No Condon-Shortley
-    phase (the geomagnetic convention)."""
+    phase (the geomagnetic convention).  (:func:`_legendre_table`, every order at once.)"""
     th = np.asarray(theta_rad, dtype=float)
+    p, dp = _legendre_table(th.ravel(), n_max)
+    shape = th.shape
+    keys = [(n, m) for n in range(n_max + 1) for m in range(n + 1)]
+    return ({k: p[k].reshape(shape) for k in keys}, {k: dp[k].reshape(shape) for k in keys})
+
+
+def _legendre_table(th, n_max: int):
+    """P_n^m and dP_n^m / dtheta as (n_max + 1, n_max + 1, N) arrays (zero for m > n): the
+    recursion of :func:`schmidt_legendre`, each degree for every order in one step."""
     st, ct = np.sin(th), np.cos(th)
-    p = {(0, 0): np.ones_like(th)}
-    dp = {(0, 0): np.zeros_like(th)}
+    size = (n_max + 1, n_max + 1, th.size)
+    p, dp = np.zeros(size), np.zeros(size)
+    p[0, 0] = 1.0
     for n in range(1, n_max + 1):
         k = 1.0 if n == 1 else math.sqrt((2 * n - 1) / (2 * n))
         p[n, n] = k * st * p[n - 1, n - 1]
         dp[n, n] = k * (st * dp[n - 1, n - 1] + ct * p[n - 1, n - 1])
-        for m in range(n):
-            a = (2 * n - 1) / math.sqrt(n * n - m * m)
-            b = math.sqrt(max((n - 1) ** 2 - m * m, 0)) / math.sqrt(n * n - m * m)
-            p2 = p.get((n - 2, m), 0.0)
-            dp2 = dp.get((n - 2, m), 0.0)
-            p[n, m] = a * ct * p[n - 1, m] - b * p2
-            dp[n, m] = a * (ct * dp[n - 1, m] - st * p[n - 1, m]) - b * dp2
+        a, b = _RECURSION[n]
+        # P_n^m for m < n from degrees n - 1 and n - 2 (P_{n-2}^{n-1} = 0: the zero row).
+        p[n, :n] = a * (ct * p[n - 1, :n]) - b * p[n - 2, :n]
+        dp[n, :n] = a * (ct * dp[n - 1, :n] - st * p[n - 1, :n]) - b * dp[n - 2, :n]
     return p, dp
+
+
+def _recursion(n_max: int = 20):
+    """The recursion's constants per degree n: a_m = (2n - 1) / sqrt(n^2 - m^2) and
+    b_m = sqrt((n - 1)^2 - m^2) / sqrt(n^2 - m^2), m < n, as (n, 1) columns."""
+    out = {}
+    for n in range(1, n_max + 1):
+        m = np.arange(n, dtype=float)
+        d = np.sqrt(n * n - m * m)
+        out[n] = (((2 * n - 1) / d)[:, None],
+                  (np.sqrt(np.maximum((n - 1) ** 2 - m * m, 0.0)) / d)[:, None])
+    return out
+
+
+_RECURSION = _recursion()
 
 
 _MODEL: dict = {}
@@ -161,34 +183,54 @@ def igrf_field_ecef_nT(r_ecef_km, t):
     return out
 
 
+def _coefficient_grid(model: ShcModel):
+    """g and h of every model time as (T, n_max + 1, n_max + 1) grids indexed [n, m]."""
+    nmax = int(model.n.max())
+    g = np.zeros((model.times_ns.size, nmax + 1, nmax + 1))
+    h = np.zeros_like(g)
+    g[:, model.n, model.m] = model.g
+    h[:, model.n, model.m] = model.h
+    return g, h
+
+
 def _field_chunk(model: ShcModel, r, tn):
+    """B (N, 3), Earth-fixed Cartesian, nT: Alken et al. (2021) Eq. 1-2, summed over the
+    orders of each degree with the Legendre table, the Gauss coefficients linear in time
+    between the model's times (each interval's epochs together)."""
     times = model.times_ns.astype(float)
     i = np.clip(np.searchsorted(times, tn, side="right") - 1, 0, times.size - 2)
-    w = ((tn - times[i]) / (times[i + 1] - times[i]))[:, None]
-    g = model.g[i] + w * (model.g[i + 1] - model.g[i])               # (N, K)
-    h = model.h[i] + w * (model.h[i + 1] - model.h[i])
+    w = (tn - times[i]) / (times[i + 1] - times[i])
+    if "grid" not in _MODEL:
+        _MODEL["grid"] = _coefficient_grid(model)
+    gg, hh = _MODEL["grid"]
     x, y, z = r[:, 0], r[:, 1], r[:, 2]
     rho = np.hypot(x, y)
     rad = np.hypot(rho, z)
     theta = np.arctan2(rho, z)
     phi = np.arctan2(y, x)
-    ni, mi = model.n, model.m
-    nn, mm = ni.astype(float), mi.astype(float)
-    p_d, dp_d = schmidt_legendre(theta, int(ni.max()))
-    p = np.stack([p_d[k] for k in zip(ni.tolist(), mi.tolist(), strict=True)], axis=1)
-    dp = np.stack([dp_d[k] for k in zip(ni.tolist(), mi.tolist(), strict=True)], axis=1)
-    # Powers and harmonics per degree and order, then gathered: pow and trigonometry on
-    # (N, K) arrays would cost most of the time.
-    orders = np.arange(int(mi.max()) + 1)
-    degrees = np.arange(int(ni.max()) + 3)
-    scale = ((IGRF_RADIUS_KM / rad)[:, None] ** degrees)[:, ni + 2]
-    cmp_ = np.cos(phi[:, None] * orders)[:, mi]
-    smp = np.sin(phi[:, None] * orders)[:, mi]
-    gc = g * cmp_ + h * smp
-    br = np.sum(scale * (nn + 1.0) * p * gc, axis=1)
-    bt = -np.sum(scale * dp * gc, axis=1)
+    nmax = gg.shape[1] - 1
+    p, dp = _legendre_table(theta, nmax)
+    orders = np.arange(nmax + 1, dtype=float)[:, None]
+    cm, sm = np.cos(orders * phi), np.sin(orders * phi)               # (M, N)
+    scale = (IGRF_RADIUS_KM / rad) ** np.arange(2, nmax + 3, dtype=float)[:, None]  # (a/r)^(n+2)
+    # Per degree n: sum_m P (g cos + h sin), sum_m dP (g cos + h sin), sum_m m P (h cos - g sin),
+    # with g = g_k + w (g_k+1 - g_k) in each interval k of the model's times: linear in w.
+    sums = np.zeros((3, nmax + 1, tn.size))
+    for k in np.unique(i):
+        sel = slice(None) if np.all(i == k) else i == k
+        c, s, pk, dpk = cm[None, :, sel], sm[None, :, sel], p[:, :, sel], dp[:, :, sel]
+        for g, h, weight in ((gg[k], hh[k], None), (gg[k + 1] - gg[k], hh[k + 1] - hh[k], w[sel])):
+            gc = g[:, :, None] * c + h[:, :, None] * s                  # (n, m, N)
+            hs = (h * orders[:, 0])[:, :, None] * c - (g * orders[:, 0])[:, :, None] * s
+            part = (np.einsum("nmt,nmt->nt", pk, gc), np.einsum("nmt,nmt->nt", dpk, gc),
+                    np.einsum("nmt,nmt->nt", pk, hs))
+            for j in range(3):
+                sums[j][:, sel] += part[j] if weight is None else part[j] * weight
+    degree = np.arange(nmax + 1, dtype=float)[:, None]
+    br = np.einsum("nt,nt->t", scale * (degree + 1.0), sums[0])
+    bt = -np.einsum("nt,nt->t", scale, sums[1])
     st = np.sin(theta)
-    bp = -np.sum(scale * mm * p * (h * cmp_ - g * smp), axis=1) / st
+    bp = -np.einsum("nt,nt->t", scale, sums[2]) / st
     ct = np.cos(theta)
     cp, sp = np.cos(phi), np.sin(phi)
     return np.stack([br * st * cp + bt * ct * cp - bp * sp,
