@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["sparse_dot", "norm_into", "deg360_into"]
+__all__ = ["sparse_dot", "norm_into", "deg360_into", "rotate3"]
 
 
 def sparse_dot(coefs, comps):
@@ -48,3 +48,15 @@ def deg360_into(out, x_rad, from_atan2=False, tmp=None):
             out[out >= 360.0] = 0.0
     else:
         np.remainder(out, 360.0, out=out)
+
+
+def rotate3(m, x):
+    """``m @ x`` per epoch for a (3, 3, n) stack of matrices and a vector given as its
+    three (n,) components: the three (n,) components of the product, summed left to right."""
+    out = []
+    for i in range(3):
+        acc = m[i, 0] * x[0]
+        acc += m[i, 1] * x[1]
+        acc += m[i, 2] * x[2]
+        out.append(acc)
+    return out

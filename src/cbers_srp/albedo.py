@@ -86,7 +86,7 @@ KNOCKE_PERIOD_DAYS = 365.25
 # (tests/test_albedo.py::test_rings_converge_on_cbers4a_with_knocke_coefficients).
 DEFAULT_N_RINGS = 3
 
-_EPOCH_CHUNK = 2048  # epochs per chunk: (chunk, 37, 8) temporaries of 2.4 MB each
+_EPOCH_CHUNK = 2048  # epochs per chunk: the (37, chunk) temporaries (600 kB) stay in cache
 
 
 class KnockeCoefficients(NamedTuple):

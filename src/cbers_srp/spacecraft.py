@@ -248,6 +248,30 @@ class Spacecraft:
         rot = np.eye(3) + s * k + (1.0 - c) * (k @ k)
         return (i0 - j0) + rot @ j0 @ np.swapaxes(rot, -1, -2)
 
+    def inertia_terms(self) -> dict[str, np.ndarray]:
+        """The inertia of :meth:`inertia_at` as constant (3, 3) tensors to be weighted by
+        the array angle's cosine c and sine s: ``I(alpha) = T["1"] + s T["s"] + c T["c"] +
+        s^2 T["ss"] + s c T["sc"] + c^2 T["cc"]`` (R = P + s K + c Q with P = 1 + K^2,
+        Q = -K^2 in Rodrigues' formula; every product of R J0 R^T); only ``"1"`` without an
+        array inertia.  For runs of epochs that have c and s already (the geometry)."""
+        if self.inertia_kg_m2 is None:
+            raise ValueError(f"spacecraft: {self.name!r} carries no inertia_kg_m2 "
+                             "(give Spacecraft(..., inertia_kg_m2=...))")
+        i0 = np.asarray(self.inertia_kg_m2, dtype=float)
+        if self.array_inertia_kg_m2 is None:
+            return {"1": i0}
+        j0 = np.asarray(self.array_inertia_kg_m2, dtype=float)
+        a = np.asarray(self.array_axis, dtype=float)
+        k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        f = {"": np.eye(3) + k @ k, "s": k, "c": -(k @ k)}
+
+        def pair(x, y):
+            m = f[x] @ j0 @ f[y].T
+            return m if x == y else m + f[y] @ j0 @ f[x].T
+
+        return {"1": i0 - j0 + pair("", ""), "s": pair("", "s"), "c": pair("", "c"),
+                "ss": pair("s", "s"), "sc": pair("s", "c"), "cc": pair("c", "c")}
+
     def facet_normals(self, array_angle_rad=0.0) -> np.ndarray:
         """Outward unit normals of every facet in body axes, ``angle.shape + (K, 3)``.
 

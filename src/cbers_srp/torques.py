@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._kernels import sparse_dot
 from ._validate import finite_array, shown, vectors3
 from .constants import EARTH_ROTATION_RAD_S, MU_EARTH_KM3_S2
 from .igrf import igrf_field_ecef_nT, igrf_field_teme_nT
@@ -26,6 +27,8 @@ from .spacecraft import CBERS4A_INERTIA_ASSUMPTIONS, check_inertia
 __all__ = [
     "gravity_gradient_Nm",
     "cbers4a_inertia_kg_m2",
+    "GravityGradient",
+    "DragSums",
     "CBERS4A_INERTIA_ASSUMPTIONS",
     "SOLAR_ACTIVITY",
     "solar_activity_indices",
@@ -98,6 +101,45 @@ def gravity_gradient_Nm(r_body_km, inertia_kg_m2, mu_km3_s2: float = MU_EARTH_KM
     iu = (inertia[..., 0] * u[..., 0, None] + inertia[..., 1] * u[..., 1, None]
           + inertia[..., 2] * u[..., 2, None])
     return (3.0 * mu / (rn * rn * rn))[..., None] * np.cross(u, iu)
+
+
+class GravityGradient:
+    """:func:`gravity_gradient_Nm` for runs of epochs in component form (1-D arrays of one
+    length), the inertia of a spacecraft whose array turns (its
+    :meth:`~cbers_srp.spacecraft.Spacecraft.inertia_terms`, weighted by the array angle's
+    cosine and sine) or one fixed tensor (``inertia_kg_m2``, checked by the caller)."""
+
+    def __init__(self, spacecraft=None, inertia_kg_m2=None, mu_km3_s2: float = MU_EARTH_KM3_S2):
+        self.terms = ({"1": np.asarray(inertia_kg_m2, dtype=float)} if inertia_kg_m2 is not None
+                      else spacecraft.inertia_terms())
+        self.mu = float(mu_km3_s2)
+
+    def _inertia(self, ca, sa):
+        """The six distinct entries I_ij (i <= j) per epoch, as (n,) arrays or floats."""
+        coef = {"1": None, "s": sa, "c": ca, "ss": sa * sa if "ss" in self.terms else None,
+                "sc": sa * ca if "sc" in self.terms else None,
+                "cc": ca * ca if "cc" in self.terms else None}
+        out = {}
+        for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)):
+            acc = 0.0
+            for name, t in self.terms.items():
+                c = float(t[i, j])
+                if c != 0.0:
+                    acc = acc + (c if coef[name] is None else coef[name] * c)
+            out[i, j] = out[j, i] = acc
+        return out
+
+    def torque(self, rx, ry, rz, ca, sa):
+        """``(Nx, Ny, Nz)``, N m, body axes: ``(3 mu / r^3) r_hat x (I r_hat)`` for the
+        satellite's position in body axes (km) and the array angle's cosine and sine."""
+        rn = np.sqrt(rx * rx + ry * ry + rz * rz)
+        u = (rx / rn, ry / rn, rz / rn)
+        inertia = self._inertia(ca, sa)
+        iu = [inertia[i, 0] * u[0] + inertia[i, 1] * u[1] + inertia[i, 2] * u[2]
+              for i in range(3)]
+        k = 3.0 * self.mu / (rn * rn * rn)
+        return (k * (u[1] * iu[2] - u[2] * iu[1]), k * (u[2] * iu[0] - u[0] * iu[2]),
+                k * (u[0] * iu[1] - u[1] * iu[0]))
 
 
 def cbers4a_inertia_kg_m2(array_angle_rad=0.0, yoke_m: float | None = None):
@@ -247,6 +289,48 @@ def facet_drag_force_torque_body(spacecraft, v_rel_body_m_s, density_kg_m3, arra
     mag = 0.5 * rho[:, None] * (speed * speed)[:, None] * cd * spacecraft.area_m2 * cos_th
     force = -mag[..., None] * vhat[:, None, :]
     return force, np.cross(spacecraft.r_cp_m, force)
+
+
+class DragSums:
+    """The drag of :func:`facet_drag_force_torque_body`, summed over the facets, for runs
+    of epochs in component form: ``F = -(sum_k m_k) v_hat``, ``N = -(sum_k m_k r_k) x
+    v_hat`` with ``m_k = 0.5 rho |v|^2 Cd_k A_k max(n_k . v_hat, 0)``; the per-facet
+    constants once per spacecraft, the sums in facet order."""
+
+    def __init__(self, spacecraft, drag_coefficient=DEFAULT_DRAG_COEFFICIENT):
+        cd = _drag_coefficients(drag_coefficient, spacecraft.area_m2.size)
+        self.plan = [(bool(spacecraft.articulated[k]), spacecraft.normals[k],
+                      spacecraft.normals_quarter[k], float(cd[k] * spacecraft.area_m2[k]),
+                      spacecraft.r_cp_m[k])
+                     for k in range(spacecraft.area_m2.size) if cd[k] * spacecraft.area_m2[k] != 0.0]
+
+    def force_torque(self, wx, wy, wz, rho, ca, sa):
+        """``(Fx, Fy, Fz, Nx, Ny, Nz)``, N and N m, body axes, for the wind ``w`` (the
+        velocity relative to the air, body axes, m/s), the density (kg/m^3) and the array
+        angle's cosine and sine."""
+        speed = np.sqrt(wx * wx + wy * wy + wz * wz)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            inv = np.where(speed > 0.0, 1.0 / speed, 0.0)
+        v = (wx * inv, wy * inv, wz * inv)
+        q = 0.5 * rho * speed * speed
+        total = np.zeros_like(q)
+        arm = [np.zeros_like(q) for _ in range(3)]
+        for art, n0, m0, cd_area, r in self.plan:
+            c = sparse_dot(n0, v)
+            c = 0.0 if c is None else c
+            if art:
+                m = sparse_dot(m0, v)
+                c = c * ca + (0.0 if m is None else m * sa)
+            mag = np.maximum(c, 0.0)
+            mag *= q
+            mag *= cd_area
+            total += mag
+            for i in range(3):
+                if r[i] != 0.0:
+                    arm[i] += mag * float(r[i])
+        return (-total * v[0], -total * v[1], -total * v[2],
+                -(arm[1] * v[2] - arm[2] * v[1]), -(arm[2] * v[0] - arm[0] * v[2]),
+                -(arm[0] * v[1] - arm[1] * v[0]))
 
 
 def aerodynamic_force_torque_body(r_teme_km, v_teme_km_s, t, body_frame, spacecraft=None,
