@@ -5,7 +5,6 @@ propagates each epoch once."""
 
 from __future__ import annotations
 
-import datetime as dt
 import warnings
 
 import numpy as np
@@ -18,7 +17,8 @@ from cbers_srp.geometry import Geometry, GeometryRun, compute_geometry
 from cbers_srp.orbit import KeplerOrbit, PropagationError, PropagationRangeWarning, sgp4_propagate
 from cbers_srp.shadow import shadow_fraction
 from cbers_srp.sun import sun_position_km
-from cbers_srp.tle import format_tle, load_tle, read_tles
+from cbers_srp.tle import load_tle
+from decaying import decaying_tle
 
 TLE = load_tle()
 T = np.arange(0.0, 2 * 5832.0, 7.0)  # two orbits, eclipses and penumbrae included
@@ -178,16 +178,8 @@ def test_each_run_propagates_each_epoch_once(sgp4_epochs, tmp_path, capsys):
     assert sum(sgp4_epochs) == int(np.floor(TLE.period_s / 30.0)) + 1
 
 
-def _decaying_tle():
-    # A made-up TLE with an enormous drag term (B* = 0.5 /earth radii): SGP4 gives up
-    # within the hour.
-    text = format_tle("DECAYING TEST", 99999, "", dt.datetime(2021, 1, 31, tzinfo=dt.UTC),
-                      51.6, 0.0, 0.001, 0.0, 0.0, 16.3, 0.5)
-    return read_tles(text)[0]
-
-
 def test_sgp4_error_counts_the_whole_run_in_any_chunk_size(sgp4_epochs):
-    bad = _decaying_tle()
+    bad = decaying_tle()
     t = np.arange(0.0, 86400.0, 60.0)
     with pytest.raises(PropagationError) as whole:
         sgp4_propagate(bad, t)
@@ -205,7 +197,7 @@ def test_sgp4_error_counts_the_whole_run_in_any_chunk_size(sgp4_epochs):
 def test_cli_reports_the_whole_runs_first_failure_and_count(tmp_path, capsys):
     # Issue 14: the CLI said "t[0] ... 27 of 27 times fail" (one slice) where the library
     # said "t[216], 311 of 527".
-    bad = _decaying_tle()
+    bad = decaying_tle()
     path = tmp_path / "decaying.tle"
     path.write_text(bad.to_text())
     t = np.arange(2881) * 30.0

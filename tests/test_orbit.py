@@ -20,7 +20,8 @@ from cbers_srp.frames import orbital_to_eci
 from cbers_srp.kepler import mean_to_true, solve_kepler, true_to_mean
 from cbers_srp.orbit import (KeplerOrbit, PropagationError, PropagationRangeWarning,
                              sgp4_propagate)
-from cbers_srp.tle import REAL_TLE_PATHS, format_tle, load_tle, read_tles
+from cbers_srp.tle import REAL_TLE_PATHS, load_tle, read_tles
+from decaying import decaying_tle
 
 MM_KM = 1e-6
 
@@ -360,16 +361,8 @@ def test_sgp4_vallado_verification_vector():
                                atol=1e-9)
 
 
-def _decaying_tle():
-    # A made-up TLE with an enormous drag term (B* = 0.5 /earth radii) at 16.3 rev/day:
-    # SGP4 gives up within the hour.
-    text = format_tle("DECAYING TEST", 99999, "", dt.datetime(2021, 1, 31, tzinfo=dt.UTC),
-                      51.6, 0.0, 0.001, 0.0, 0.0, 16.3, 0.5)
-    return read_tles(text)[0]
-
-
 def test_sgp4_error_names_time_and_reason():
-    bad = _decaying_tle()
+    bad = decaying_tle()
     t = np.arange(0.0, 2 * 86400.0, 600.0)
     with pytest.raises(PropagationError) as info:
         sgp4_propagate(bad, t)
@@ -466,7 +459,7 @@ def test_torque_history_sgp4_error_index_counts_from_the_whole_span():
     # caller's time axis, as sgp4_propagate over the whole axis does.
     from cbers_srp.srp import torque_history
 
-    bad = _decaying_tle()
+    bad = decaying_tle()
     t = np.arange(0.0, 2 * 86400.0, 60.0)
     with pytest.raises(PropagationError) as whole:
         sgp4_propagate(bad, t)

@@ -340,15 +340,27 @@ def _ring_geometry(rnc, edges, re):
     return dcos, ce, se, cq * ce + q * se, q * ce - cq * se
 
 
-def _dot_rows(a, b):
-    """sum_j a[j] b[j] for (J, T) arrays, in element order for every epoch (T,)."""
-    return np.einsum("jt,jt->t", a, b)
+def _dot_rows(a, b, buf):
+    """sum_j a[j] b[j] for (J, T) arrays, T >= 2, row after row for every epoch (T,):
+    the same bits for an epoch whatever the batch it comes in (einsum's vector loops may
+    fuse a multiply-add where its scalar tail does not).  ``buf``: (J, T) scratch."""
+    np.multiply(a, b, out=buf)
+    return np.add.reduce(buf, axis=0)
+
+
+def _dot3(a, b):
+    """Row-wise a . b of (T, 3) arrays, left to right."""
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
 
 
 def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
     """((albedo force, torque), (infrared force, torque)) per facet, (T, K, 3) each, for one
     chunk of epochs (the module docstring's grid and model).  Arrays are (J, T), epochs on
-    the contiguous axis, and every sum over elements runs in element order."""
+    the contiguous axis, and every sum over elements runs in element order.  One epoch is
+    computed twice (T >= 2: a sum over the rows of a (J, 1) array would run pairwise)."""
+    if rc.shape[0] == 1:
+        twice = (np.repeat(x, 2, axis=0) for x in (rc, rsc, ac, rnc, days, alpha))
+        return tuple((f[:1], tq[:1]) for f, tq in _chunk(*twice, spacecraft, grid, coef, s0, re))
     edges, ring, cap, cpsi, spsi, dpsi = _rings(grid)
     cpsi, spsi, dpsi = cpsi[:, None], spsi[:, None], dpsi[:, None]
     dcos, ce_r, se_r, cl_r, sl_r = _ring_geometry(rnc, edges, re)
@@ -359,7 +371,7 @@ def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
     # The ground point p = cos(lambda) r_hat + sin(lambda) (cos psi x_b + sin psi y_b):
     # only its cosine to the Sun and its z (the sine of its latitude) are needed.
     rhat = rc / rnc[:, None]
-    sun_n = np.sqrt(np.einsum("ij,ij->i", rsc, rsc))
+    sun_n = np.sqrt(_dot3(rsc, rsc))
     sun_hat = rsc / sun_n[:, None]
     xb, yb = ac[:, 0], ac[:, 1]
 
@@ -370,7 +382,7 @@ def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
         h += cl * ru
         return h
 
-    cos_sun = ground(*(np.einsum("ij,ij->i", e, sun_hat) for e in (rhat, xb, yb)))
+    cos_sun = ground(*(_dot3(e, sun_hat) for e in (rhat, xb, yb)))
     sin_lat = np.clip(ground(rhat[:, 2], xb[:, 2], yb[:, 2]), -1.0, 1.0)
     irr = s0 * (AU_KM / sun_n) ** 2                                   # S at the Earth, W/m^2
     w = 2.0 * np.pi / KNOCKE_PERIOD_DAYS * days
@@ -384,13 +396,14 @@ def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
     normals = spacecraft.facet_normals(alpha)                          # (T, K, 3)
     t, n_facets = rc.shape[0], normals.shape[1]
     out = [(np.zeros((t, n_facets, 3)), np.zeros((t, n_facets, 3))) for _ in pressures]
+    buf = np.empty_like(ce)
     for kf in range(n_facets):
         lit = _lit(spacecraft, kf, normals[:, kf], s)
         if lit is None:
             continue
         shapes = [lit * s[i] for i in range(3)] + [lit * lit, lit]
         for (force, torque), p in zip(out, pressures, strict=True):
-            _facet_force(spacecraft, kf, normals[:, kf], [_dot_rows(p, x) for x in shapes],
+            _facet_force(spacecraft, kf, normals[:, kf], [_dot_rows(p, x, buf) for x in shapes],
                          force[:, kf], torque[:, kf])
     return tuple(out)
 

@@ -32,7 +32,7 @@ __all__ = [
 INCLUDE_ALL = ("srp", "albedo", "gravity_gradient", "aero", "magnetic")
 """The environment's torques built into the package (``environment_torques``' default)."""
 
-DEFAULT_CHUNK = 8192  # epochs per chunk: the albedo's (chunk, 37, 8) temporaries stay small
+DEFAULT_CHUNK = 16384  # epochs per chunk, as torque_history: the albedo chunks its own (cbers_srp.albedo)
 
 
 def environment_columns(include=INCLUDE_ALL):
@@ -41,7 +41,8 @@ def environment_columns(include=INCLUDE_ALL):
 
 
 def environment_torques(tle, t, include=INCLUDE_ALL, spacecraft=None, propagator: str = "sgp4",
-                        shadow="conical", chunk_size: int = DEFAULT_CHUNK, **options):
+                        shadow="conical", chunk_size: int = DEFAULT_CHUNK, *, workers=None,
+                        env_step_s=None, **options):
     """The environmental torques on a nadir-pointing facet spacecraft along an orbit, body
     axes, as a ``pandas.DataFrame`` indexed like :func:`cbers_srp.srp.torque_history`
     (``DatetimeIndex`` ``"time_utc"``).
@@ -57,6 +58,18 @@ def environment_torques(tle, t, include=INCLUDE_ALL, spacecraft=None, propagator
     propagator, shadow : as for ``srp.torque_history`` (shadow applies to the direct SRP;
         the albedo uses each ground element's own sunlight)
     chunk_size : epochs per chunk
+    workers : processes that share the time grid (:mod:`cbers_srp.workers`): None (the
+        default) for the machine's usable cores, 1 for this process alone; a short span
+        stays in this process.  The same numbers bit for bit whatever the number
+    env_step_s : the step (s) of the coarse grid on which the slowly varying inputs are
+        evaluated and interpolated to every epoch (:mod:`cbers_srp.coarse`): the albedo's
+        and the infrared's torques, the IGRF field and the NRLMSIS density (in log).  None
+        (the default): each torque's own, ``torque_models.ALBEDO_STEP_S`` (60 s),
+        ``FIELD_STEP_S`` (120 s) and ``DENSITY_STEP_S`` (180 s), chosen to keep each
+        torque within 0.5 % of its peak (``make bench`` measures a year), on runs of
+        ``coarse.COARSE_MIN_EPOCHS`` (4096) epochs or more; 0: every epoch, the full
+        evaluation.  Where the nodes would be nearly every epoch (a step as coarse as the
+        grid's), that input is evaluated in full
     options : the torques' options, each going to the torque that declares it:
         ``solar_activity`` (aero: ``"low"``, ``"mean"``, ``"high"``, ``torques.SOLAR_ACTIVITY``,
         or ``{"f107", "f107a", "ap"}``), ``drag_coefficient`` (aero: Cd, scalar or per facet,
@@ -82,7 +95,8 @@ def environment_torques(tle, t, include=INCLUDE_ALL, spacecraft=None, propagator
     centre of mass.
     """
     return run_torques(tle, t, include, spacecraft=spacecraft, propagator=propagator,
-                       shadow=shadow, chunk_size=chunk_size, altitude=True, **options).table
+                       shadow=shadow, chunk_size=chunk_size, altitude=True, workers=workers,
+                       env_step_s=env_step_s, **options).table
 
 
 def daily_axis_max(history):

@@ -43,7 +43,7 @@ from ._timing import Laps
 from ._validate import shown
 from .attitude import array_angle_components, nadir_axes_components
 from .constants import MU_WGS72_KM3_S2
-from .orbit import Sgp4Propagator, check_above_earth, first_failure, time_axis
+from .orbit import PropagationError, Sgp4Propagator, check_above_earth, first_failure, time_axis
 from .shadow import fraction_from_terms
 from .spacecraft import Spacecraft, cbers4a
 from .sun import SunGrid, sun_position_km
@@ -57,6 +57,8 @@ __all__ = [
     "PROPAGATORS",
     "SHADOW_MODELS",
     "GEOMETRY_STAGES",
+    "field_layout",
+    "join_geometries",
 ]
 
 DEFAULT_CHUNK_SIZE = 1 << 14  # epochs per chunk: temporaries of 128 kB each stay in cache (fastest measured)
@@ -124,6 +126,11 @@ class Geometry:
         ``shadow_model`` None): what a torque sees with the shadow left out while the run
         keeps the shadow model's fraction for its eclipses."""
         return replace(self, shadow=np.ones(len(self)), shadow_model=None)
+
+    def take(self, idx) -> Geometry:
+        """The geometry of the epochs ``idx`` of this one (indices or a boolean mask): every
+        array taken along time, the rest kept."""
+        return replace(self, **{k: getattr(self, k)[idx] for k in _ARRAY_FIELDS})
 
     def orbital_rate_body_rad_s(self) -> np.ndarray:
         """The angular velocity of the nadir frame against inertial space, body axes,
@@ -203,31 +210,48 @@ class GeometryRun:
         that times the stages of ``GEOMETRY_STAGES``; ``out``: a dict of arrays for the
         chunk to be written into, ``"shadow"`` (n,) and ``"sun_body"`` (3, n), e.g. the
         columns of the torque table, so that they are not copied there afterwards)."""
+        return self._geometry(slice(i0, i1), i0, laps, out or {})
+
+    def at(self, idx, laps: Laps | None = None) -> Geometry:
+        """The geometry of the epochs ``idx`` (increasing indices into the time axis, not
+        necessarily contiguous; the same numbers as :meth:`chunk` gives for them).  An SGP4
+        failure among them raises the error of the contiguous span ``idx[0]:idx[-1] + 1``:
+        the first failing epoch of that span and the whole run's count, as :meth:`chunk`."""
+        idx = np.asarray(idx, dtype=np.int64)
+        try:
+            return self._geometry(idx, None, laps, {})
+        except PropagationError:
+            self.chunk(int(idx[0]), int(idx[-1]) + 1)
+            raise
+
+    def _geometry(self, sel, i0, laps, out) -> Geometry:
         laps = laps or Laps(None)
-        s, tu = self.t_s[i0:i1], self.t_utc[i0:i1]
+        s, tu = self.t_s[sel], self.t_utc[sel]
         if self._kepler is not None:
             r, v, f, u = self._kepler.state_and_anomalies(s)
         else:
-            r, v = self._sgp4_state(i0, i1)
+            r, v = self._sgp4_state(s, tu, i0)
             f = u = None
         laps("sgp4")
         r_sun = sun_position_km(tu) if self._sun is None else self._sun.position_km(tu)
         laps("sun")
-        return self._derived(i0, tu, r, v, r_sun, f, u, laps, out or {})
+        return self._derived(i0, s, tu, r, v, r_sun, f, u, laps, out)
 
-    def _sgp4_state(self, i0, i1):
-        s = self.t_s[i0:i1]
-        err, r, v = self._sgp4.state(s, None if self.seconds_given else self.t_utc[i0:i1])
+    def _sgp4_state(self, s, tu, i0):
+        err, r, v = self._sgp4.state(s, None if self.seconds_given else tu)
         if err.any():
-            self._raise_sgp4(i0, i1, *first_failure(err, r, v))
+            self._raise_sgp4(i0, s, *first_failure(err, r, v))
         # SGP4 can also return a non-finite state with code 0: _derived tests |r|^2 and
         # |r x v|, which it computes anyway, and calls _raise_sgp4.
         return r, v
 
-    def _raise_sgp4(self, i0, i1, bad, code):
-        """The whole run's PropagationError for the failures ``bad`` of chunk ``i0:i1``."""
+    def _raise_sgp4(self, i0, s, bad, code):
+        """The whole run's PropagationError for the failures ``bad`` of the chunk of seconds
+        ``s`` that starts at epoch ``i0`` (None: not a contiguous chunk, see :meth:`at`)."""
         prop = self._sgp4
-        s = self.t_s[i0:i1]
+        if i0 is None:
+            raise prop.error(s, bad, code)
+        i1 = i0 + s.size
         # The whole run's count: the epochs after this chunk, propagated once each.
         failures = bad.size
         for j0 in range(i1, len(self), self.chunk_size):
@@ -237,16 +261,14 @@ class GeometryRun:
             failures += 0 if more is None else more.size
         raise prop.error(s, bad, code, offset=i0, failures=failures, total=len(self))
 
-    def _finite_or_raise(self, i0, x, r, v):
+    def _finite_or_raise(self, i0, s, x, r, v):
         """SGP4 can return a non-finite state with error code 0 (a time so far out that its
         secular terms overflow): one sum of |r|^2 or |r x v|, which are computed anyway,
         finds it."""
         if self._sgp4 is not None and not np.isfinite(x.sum()):
-            n = x.size
-            self._raise_sgp4(i0, i0 + n, *first_failure(np.zeros(n, dtype=np.uint8), r, v))
+            self._raise_sgp4(i0, s, *first_failure(np.zeros(x.size, dtype=np.uint8), r, v))
 
-    def _derived(self, i0, tu, r, v, r_sun, f, u, laps, out) -> Geometry:
-        s = self.t_s[i0:i0 + tu.size]
+    def _derived(self, i0, s, tu, r, v, r_sun, f, u, laps, out) -> Geometry:
         n = s.size
         rc = np.ascontiguousarray(r.T)          # (3, n): component form from here on
         vc = np.ascontiguousarray(v.T)
@@ -255,7 +277,7 @@ class GeometryRun:
         r2 = rx * rx
         r2 += ry * ry
         r2 += rz * rz
-        self._finite_or_raise(i0, r2, r, v)
+        self._finite_or_raise(i0, s, r2, r, v)
         frac = self._shadow(r, r_sun, rc, sun3, r2, out.get("shadow"))
         laps("shadow")
         d = np.subtract(sun3, rc)                # satellite -> Sun, then its unit vector
@@ -267,7 +289,7 @@ class GeometryRun:
         d *= inv
         axes, h, hn, rn = nadir_axes_components(rx, ry, rz, vc[0], vc[1], vc[2], r2=r2,
                                                 out=np.empty((3, 3, n)))
-        self._finite_or_raise(i0, hn, r, v)
+        self._finite_or_raise(i0, s, hn, r, v)
         sb = out["sun_body"] if "sun_body" in out else np.empty((3, n))
         tmp = np.empty(n)
         for i in range(3):
@@ -322,6 +344,27 @@ _ARRAY_FIELDS = ("t_utc", "t_s", "r_km", "v_km_s", "r_sun_km", "sun_dir", "sun_d
                  "array_cos", "array_sin", "cos_u", "sin_u", "r_norm_km", "h_norm_km2_s")
 _SHAPES = {"r_km": (3,), "v_km_s": (3,), "r_sun_km": (3,), "sun_dir": (3,), "sun_body": (3,),
            "body_frame": (3, 3)}
+
+
+def join_geometries(parts) -> Geometry:
+    """One :class:`Geometry` of the epochs of ``parts`` (geometries of one run, in time
+    order) one after the other."""
+    parts = list(parts)
+    if len(parts) == 1:
+        return parts[0]
+    return replace(parts[0], **{k: np.concatenate([getattr(p, k) for p in parts])
+                                for k in _ARRAY_FIELDS})
+
+
+def field_layout(name: str) -> tuple[tuple[int, ...], np.dtype]:
+    """The shape of one epoch's value of the :class:`Geometry` array ``name`` and its dtype:
+    ``((3,), float64)`` for ``r_km``, ``((3, 3), float64)`` for ``body_frame``,
+    ``((), datetime64[ns])`` for ``t_utc``, ...; ``ValueError`` naming the fields for
+    another name."""
+    if name not in _ARRAY_FIELDS:
+        raise ValueError(f"keep: {name!r} is not an array of the geometry; expected any of "
+                         f"{_ARRAY_FIELDS}")
+    return _SHAPES.get(name, ()), np.dtype("datetime64[ns]" if name == "t_utc" else np.float64)
 
 
 def _like(a, n, name=None):

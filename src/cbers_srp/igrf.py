@@ -179,7 +179,10 @@ def igrf_field_ecef_nT(r_ecef_km, t):
     out = np.empty((r.shape[0], 3))
     for i0 in range(0, r.shape[0], _CHUNK):
         i1 = min(i0 + _CHUNK, r.shape[0])
-        out[i0:i1] = _field_chunk(model, r[i0:i1], tn[i0:i1].astype(float))
+        if i1 - i0 == 1:  # one epoch twice: a sum over a (n, 1) array's rows runs pairwise
+            out[i0] = _field_chunk(model, r[[i0, i0]], tn[[i0, i0]].astype(float))[0]
+        else:
+            out[i0:i1] = _field_chunk(model, r[i0:i1], tn[i0:i1].astype(float))
     return out
 
 
@@ -191,6 +194,12 @@ def _coefficient_grid(model: ShcModel):
     g[:, model.n, model.m] = model.g
     h[:, model.n, model.m] = model.h
     return g, h
+
+
+def _sum_orders(a, b):
+    """sum_m a[n, m] b[n, m] for (n, m, N) arrays: (n, N), the orders added in turn for
+    every epoch (the same bits whatever the batch; the epochs are the contiguous axis)."""
+    return np.add.reduce(a * b, axis=1)
 
 
 def _field_chunk(model: ShcModel, r, tn):
@@ -222,15 +231,14 @@ def _field_chunk(model: ShcModel, r, tn):
         for g, h, weight in ((gg[k], hh[k], None), (gg[k + 1] - gg[k], hh[k + 1] - hh[k], w[sel])):
             gc = g[:, :, None] * c + h[:, :, None] * s                  # (n, m, N)
             hs = (h * orders[:, 0])[:, :, None] * c - (g * orders[:, 0])[:, :, None] * s
-            part = (np.einsum("nmt,nmt->nt", pk, gc), np.einsum("nmt,nmt->nt", dpk, gc),
-                    np.einsum("nmt,nmt->nt", pk, hs))
+            part = (_sum_orders(pk, gc), _sum_orders(dpk, gc), _sum_orders(pk, hs))
             for j in range(3):
                 sums[j][:, sel] += part[j] if weight is None else part[j] * weight
     degree = np.arange(nmax + 1, dtype=float)[:, None]
-    br = np.einsum("nt,nt->t", scale * (degree + 1.0), sums[0])
-    bt = -np.einsum("nt,nt->t", scale, sums[1])
+    br = np.add.reduce(scale * (degree + 1.0) * sums[0], axis=0)
+    bt = -np.add.reduce(scale * sums[1], axis=0)
     st = np.sin(theta)
-    bp = -np.einsum("nt,nt->t", scale, sums[2]) / st
+    bp = -np.add.reduce(scale * sums[2], axis=0) / st
     ct = np.cos(theta)
     cp, sp = np.cos(phi), np.sin(phi)
     return np.stack([br * st * cp + bt * ct * cp - bp * sp,

@@ -58,7 +58,8 @@ PROFILE_STAGES = profile_stages(TORQUE_HISTORY_INCLUDE)
 
 def torque_history(tle, t, spacecraft=None, propagator="sgp4", shadow="conical",
                    chunk_size=DEFAULT_CHUNK_SIZE, solar_constant_W_m2=SOLAR_CONSTANT_W_M2,
-                   profile=None, include=TORQUE_HISTORY_INCLUDE, **options):
+                   profile=None, include=TORQUE_HISTORY_INCLUDE, *, workers=None,
+                   env_step_s=None, **options):
     """The SRP force and torque on a facet spacecraft along an orbit, and the Fuming-Kuga
     torque for the same epochs, as a ``pandas.DataFrame``.
 
@@ -88,8 +89,16 @@ def torque_history(tle, t, spacecraft=None, propagator="sgp4", shadow="conical",
         (``PROFILE_STAGES`` for the default ``include``: ``setup``, ``sgp4`` or the Kepler
         propagation, ``sun``, ``shadow``, ``attitude`` with the Sun direction, the body
         axes, the array angle and the anomalies, ``columns`` the geometry's columns, one
-        stage per torque, ``srp`` the facets and ``fk``, and ``assembly`` of the DataFrame);
-        ``make bench`` uses it for the profile in ``benchmarks/results.md``
+        stage per torque, ``srp`` the facets and ``fk``, and ``assembly`` of the DataFrame;
+        with several workers, each stage summed over the processes); ``make bench`` uses it
+        for the profile in ``benchmarks/results.md``
+    workers : processes that share the time grid (:mod:`cbers_srp.workers`): None (the
+        default) for the machine's usable cores, 1 for this process alone; a short span
+        stays in this process.  The table is the same bit for bit whatever the number, and
+        so is the error of a run that fails
+    env_step_s : with an environment torque in ``include``, the step of the coarse grid of
+        its slowly varying inputs (:func:`cbers_srp.torque_table.run_torques`): None for
+        each torque's default, 0 to evaluate them at every epoch
 
     Returns
     -------
@@ -109,10 +118,12 @@ def torque_history(tle, t, spacecraft=None, propagator="sgp4", shadow="conical",
     fraction, Eq. 5.3-5.4; the facet forces, Eq. 5.5 with the specular coefficient
     corrected, and torques, Eq. 5.7, summed over facets), written chunk by chunk into the
     preallocated table (:mod:`cbers_srp.torque_table`): the peak memory is the table plus
-    a few chunk-sized temporaries, and a year at 10 s costs under twice SGP4 alone.
+    a few chunk-sized temporaries; with two workers a year at 10 s costs about what SGP4
+    alone costs in one (``make bench``).
     """
     return run_torques(tle, t, include, spacecraft=spacecraft, propagator=propagator,
-                       shadow=shadow, chunk_size=chunk_size, profile=profile,
+                       shadow=shadow, chunk_size=chunk_size, profile=profile, workers=workers,
+                       env_step_s=env_step_s,
                        **({"solar_constant_W_m2": solar_constant_W_m2}
                           if solar_constant_W_m2 != SOLAR_CONSTANT_W_M2 else {}),
                        **options).table

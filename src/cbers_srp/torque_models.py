@@ -34,17 +34,17 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ._kernels import rotate3
 from ._validate import finite_array, vectors3
 from .albedo import DEFAULT_N_RINGS, earth_radiation_force_N, ring_grid
 from .fuming_kuga import fuming_kuga_components
 from .geometry import Geometry
 from .igrf import igrf_field_teme_nT
 from .plates import FacetSums, pressure_constant_km2
-from .constants import SOLAR_CONSTANT_W_M2
+from .constants import EARTH_ROTATION_RAD_S, SOLAR_CONSTANT_W_M2
 from .spacecraft import CBERS4A_NAME, Spacecraft, check_inertia
-from .torques import (DEFAULT_DRAG_COEFFICIENT, DEFAULT_RESIDUAL_DIPOLE_A_M2,
-                      aerodynamic_force_torque_body, gravity_gradient_Nm,
-                      solar_activity_indices)
+from .torques import (DEFAULT_DRAG_COEFFICIENT, DEFAULT_RESIDUAL_DIPOLE_A_M2, DragSums,
+                      GravityGradient, atmospheric_density_kg_m3, solar_activity_indices)
 
 __all__ = [
     "TorqueModel",
@@ -56,9 +56,19 @@ __all__ = [
     "resolve_include",
     "prepare_models",
     "torque_columns",
+    "ALBEDO_STEP_S",
+    "FIELD_STEP_S",
+    "DENSITY_STEP_S",
 ]
 
 _AXES = "xyz"
+
+# The coarse steps of the slowly varying inputs (cbers_srp.coarse): the largest that keep
+# each torque within 0.5 % of its peak over a year at 10 s against evaluation at every
+# epoch, with room to spare (make bench measures it; tests/test_coarse.py tests it).
+ALBEDO_STEP_S = 60.0
+FIELD_STEP_S = 120.0
+DENSITY_STEP_S = 180.0
 
 
 class TorqueOutput(NamedTuple):
@@ -93,6 +103,13 @@ class TorqueModel:
       the function gets (it may add precomputed values); None: the options as given.
     * ``writes_into``: the function takes ``out=``, the table's ``(k, N)`` rows of its
       force (if any) and torque components, and writes there (saves a copy).
+    * ``slow_inputs(geometry, spacecraft, options)``: the model's slowly varying inputs at
+      the geometry's epochs, ``{name: (N,) or (N, k) array}`` (the albedo's torques, the
+      field, the density): the table evaluates them on a coarse grid ``slow_step_s`` apart
+      and interpolates (:mod:`cbers_srp.coarse`), and calls ``function(geometry,
+      spacecraft, options, inputs=...)`` with them; ``inputs=None`` (or no call with it):
+      the function evaluates them at every epoch.  ``log_inputs``: the names interpolated
+      in log space.
     """
 
     name: str
@@ -106,6 +123,9 @@ class TorqueModel:
     environmental: bool = True
     prepare: Callable[[Spacecraft, dict], dict] | None = None
     writes_into: bool = False
+    slow_inputs: Callable[..., Mapping[str, np.ndarray]] | None = None
+    slow_step_s: float = 0.0
+    log_inputs: tuple[str, ...] = ()
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -202,11 +222,6 @@ def prepare_models(models, spacecraft: Spacecraft, options: Mapping[str, Any]):
 
 # --- the six models -------------------------------------------------------------------
 
-def _body(frame, x):
-    """Inertial vectors x (N, 3) in body axes, A @ x."""
-    return np.einsum("nij,nj->ni", frame, x)
-
-
 def _srp_prepare(spacecraft, opts):
     return {**opts, "pressure_constant": pressure_constant_km2(opts["solar_constant_W_m2"]),
             "facets": FacetSums(spacecraft)}
@@ -247,42 +262,69 @@ def _albedo_prepare(spacecraft, opts):
     return opts
 
 
-def _albedo(g: Geometry, spacecraft, opts) -> TorqueOutput:
+def _albedo_inputs(g: Geometry, spacecraft, opts) -> dict:
+    """The albedo's and the infrared's torques, body axes (N, 3): smooth along the orbit."""
     er = earth_radiation_force_N(g.r_km, g.r_sun_km, g.t_utc, spacecraft, g.body_frame,
                                  array_angle_rad=g.array_angle_rad, n_rings=opts["n_rings"])
-    return TorqueOutput(er.torque_Nm, None, {
-        "albedo_reflected_N_norm_Nm": np.linalg.norm(er.albedo_torque_Nm, axis=1),
-        "albedo_ir_N_norm_Nm": np.linalg.norm(er.ir_torque_Nm, axis=1)})
+    return {"reflected": er.albedo_torque_Nm, "infrared": er.ir_torque_Nm}
+
+
+def _albedo(g: Geometry, spacecraft, opts, inputs=None) -> TorqueOutput:
+    x = _albedo_inputs(g, spacecraft, opts) if inputs is None else inputs
+    return TorqueOutput(x["reflected"] + x["infrared"], None, {
+        "albedo_reflected_N_norm_Nm": _norms(x["reflected"]),
+        "albedo_ir_N_norm_Nm": _norms(x["infrared"])})
+
+
+def _norms(x) -> np.ndarray:
+    """|x| of (N, 3) vectors, summed left to right (the table's own norm)."""
+    return np.sqrt(x[:, 0] * x[:, 0] + x[:, 1] * x[:, 1] + x[:, 2] * x[:, 2])
 
 
 def _gg_prepare(spacecraft, opts):
-    if opts["inertia_kg_m2"] is not None:
-        inertia = check_inertia(opts["inertia_kg_m2"], "inertia_kg_m2")
+    inertia = opts["inertia_kg_m2"]
+    if inertia is not None:
+        inertia = check_inertia(inertia, "inertia_kg_m2")
         if inertia.shape != (3, 3):
             raise ValueError(f"inertia_kg_m2: expected one (3, 3) tensor, got shape {inertia.shape}")
-        return {**opts, "inertia_kg_m2": inertia}
-    return opts
+    return {**opts, "inertia_kg_m2": inertia, "kernel": GravityGradient(spacecraft, inertia)}
+
+
+def _axes(g: Geometry) -> np.ndarray:
+    """The body axes as (3, 3, N): axes[i, j] the inertial component j of body axis i."""
+    return g.body_frame.transpose(1, 2, 0)
 
 
 def _gg(g: Geometry, spacecraft, opts) -> np.ndarray:
-    inertia = opts["inertia_kg_m2"]
-    if inertia is None:
-        inertia = spacecraft.inertia_at(g.array_angle_rad)
-    return gravity_gradient_Nm(_body(g.body_frame, g.r_km), inertia)
+    """(3 mu / r^3) r_hat x (I r_hat) with r in body axes and I at the array angle
+    (:func:`cbers_srp.torques.gravity_gradient_Nm`, :class:`~cbers_srp.torques.GravityGradient`)."""
+    rb = rotate3(_axes(g), g.r_km.T)
+    return np.stack(opts["kernel"].torque(*rb, g.array_cos, g.array_sin), axis=1)
 
 
 def _aero_prepare(spacecraft, opts):
     cd = finite_array(opts["drag_coefficient"], "drag_coefficient")
     if np.any(cd < 0) or cd.ndim > 1 or cd.size not in (1, len(spacecraft.facets)):
         raise ValueError("drag_coefficient: expected Cd >= 0, one value or one per facet")
-    return {**opts, "solar_activity": solar_activity_indices(opts["solar_activity"])}
+    return {**opts, "solar_activity": solar_activity_indices(opts["solar_activity"]),
+            "kernel": DragSums(spacecraft, cd)}
 
 
-def _aero(g: Geometry, spacecraft, opts) -> TorqueOutput:
-    _, tq, rho = aerodynamic_force_torque_body(g.r_km, g.v_km_s, g.t_utc, g.body_frame,
-                                               spacecraft, g.array_angle_rad,
-                                               opts["solar_activity"], opts["drag_coefficient"])
-    return TorqueOutput(tq, None, {"density_kg_m3": rho})
+def _aero_inputs(g: Geometry, spacecraft, opts) -> dict:
+    """NRLMSIS's density at the satellite (N,): smooth along the orbit, interpolated in log."""
+    return {"density_kg_m3": atmospheric_density_kg_m3(g.r_km, g.t_utc, opts["solar_activity"])}
+
+
+def _aero(g: Geometry, spacecraft, opts, inputs=None) -> TorqueOutput:
+    """Facet drag in the wind v - omega_E x r turned into body axes, at the density of
+    NRLMSIS (:func:`cbers_srp.torques.aerodynamic_force_torque_body`,
+    :class:`~cbers_srp.torques.DragSums`)."""
+    rho = (_aero_inputs(g, spacecraft, opts) if inputs is None else inputs)["density_kg_m3"]
+    r, v = g.r_km.T, g.v_km_s.T
+    w = EARTH_ROTATION_RAD_S
+    wind = rotate3(_axes(g), ((v[0] + w * r[1]) * 1e3, (v[1] - w * r[0]) * 1e3, v[2] * 1e3))
+    out = opts["kernel"].force_torque(*wind, rho, g.array_cos, g.array_sin)
+    return TorqueOutput(np.stack(out[3:], axis=1), None, {"density_kg_m3": rho})
 
 
 def _magnetic_prepare(spacecraft, opts):
@@ -292,10 +334,19 @@ def _magnetic_prepare(spacecraft, opts):
     return {**opts, "residual_dipole_A_m2": m}
 
 
-def _magnetic(g: Geometry, spacecraft, opts) -> TorqueOutput:
-    b = igrf_field_teme_nT(g.r_km, g.t_utc)
-    torque = np.cross(opts["residual_dipole_A_m2"], _body(g.body_frame, b) * 1e-9)
-    return TorqueOutput(torque, None, {"B_norm_nT": np.linalg.norm(b, axis=1)})
+def _magnetic_inputs(g: Geometry, spacecraft, opts) -> dict:
+    """IGRF-14 at the satellite, TEME (N, 3), nT: smooth along the orbit."""
+    return {"b_teme_nT": igrf_field_teme_nT(g.r_km, g.t_utc)}
+
+
+def _magnetic(g: Geometry, spacecraft, opts, inputs=None) -> TorqueOutput:
+    """m x B with B of IGRF-14 turned into body axes, in tesla."""
+    b = (_magnetic_inputs(g, spacecraft, opts) if inputs is None else inputs)["b_teme_nT"]
+    bb = [x * 1e-9 for x in rotate3(_axes(g), b.T)]
+    m = opts["residual_dipole_A_m2"]
+    torque = np.stack([m[1] * bb[2] - m[2] * bb[1], m[2] * bb[0] - m[0] * bb[2],
+                       m[0] * bb[1] - m[1] * bb[0]], axis=1)
+    return TorqueOutput(torque, None, {"B_norm_nT": _norms(b)})
 
 
 for _model in (
@@ -306,16 +357,18 @@ for _model in (
                 prepare=_fk_prepare, writes_into=True),
     TorqueModel("albedo", "albedo_", _albedo, "albedo + infrared", needs=("facets",),
                 extra_columns=("albedo_reflected_N_norm_Nm", "albedo_ir_N_norm_Nm"),
-                options={"n_rings": DEFAULT_N_RINGS}, prepare=_albedo_prepare),
+                options={"n_rings": DEFAULT_N_RINGS}, prepare=_albedo_prepare,
+                slow_inputs=_albedo_inputs, slow_step_s=ALBEDO_STEP_S),
     TorqueModel("gravity_gradient", "gg_", _gg, "gravity gradient", needs=("inertia_kg_m2",),
                 options={"inertia_kg_m2": None}, prepare=_gg_prepare),
     TorqueModel("aero", "aero_", _aero, "aerodynamic", needs=("facets",),
                 extra_columns=("density_kg_m3",),
                 options={"solar_activity": "mean", "drag_coefficient": DEFAULT_DRAG_COEFFICIENT},
-                prepare=_aero_prepare),
+                prepare=_aero_prepare, slow_inputs=_aero_inputs, slow_step_s=DENSITY_STEP_S,
+                log_inputs=("density_kg_m3",)),
     TorqueModel("magnetic", "mag_", _magnetic, "magnetic", extra_columns=("B_norm_nT",),
                 options={"residual_dipole_A_m2": DEFAULT_RESIDUAL_DIPOLE_A_M2},
-                prepare=_magnetic_prepare),
+                prepare=_magnetic_prepare, slow_inputs=_magnetic_inputs, slow_step_s=FIELD_STEP_S),
 ):
     register_torque(_model)
 del _model

@@ -23,9 +23,11 @@ import numpy as np
 
 from ._kernels import deg360_into, norm_into
 from ._timing import Laps
-from .geometry import DEFAULT_CHUNK_SIZE, GEOMETRY_STAGES, Geometry, GeometryRun
+from .coarse import SlowInputs
+from .geometry import DEFAULT_CHUNK_SIZE, GEOMETRY_STAGES, Geometry, GeometryRun, field_layout
 from .orbit import fresh_empty
 from .torque_models import TorqueOutput, prepare_models, resolve_include
+from .workers import run_tasks, shared_empty, task_ranges, worker_count
 
 __all__ = [
     "GEOMETRY_COLUMNS",
@@ -50,10 +52,20 @@ def table_columns(include, *, altitude: bool = False) -> tuple[str, ...]:
 
 
 def profile_stages(include) -> tuple[str, ...]:
-    """The keys a ``profile`` dict receives: the geometry's stages, ``columns`` (its columns
-    written), one per model (its name), ``assembly`` (the DataFrame)."""
-    return GEOMETRY_STAGES + ("columns",) + tuple(m.name for m in resolve_include(include)) \
-        + ("assembly",)
+    """The keys a ``profile`` dict receives: the geometry's stages, ``coarse`` (the geometry
+    of the coarse grid's nodes, when a model has slow inputs), ``columns`` (the geometry's
+    columns written), one per model (its name, its nodes included), ``assembly`` (the
+    DataFrame)."""
+    models = resolve_include(include)
+    coarse = ("coarse",) if any(m.slow_inputs is not None for m in models) else ()
+    return GEOMETRY_STAGES + coarse + ("columns",) + tuple(m.name for m in models) + ("assembly",)
+
+
+def _columns(prepared, altitude: bool) -> tuple[str, ...]:
+    cols = list(GEOMETRY_COLUMNS) + (["altitude_km"] if altitude else [])
+    for m, _ in prepared:
+        cols += m.columns
+    return tuple(cols)
 
 
 class TorqueTable:
@@ -68,10 +80,7 @@ class TorqueTable:
     def __init__(self, prepared, n: int, *, altitude: bool = False, block=None):
         self.prepared = list(prepared)
         self.altitude = altitude
-        cols = list(GEOMETRY_COLUMNS) + (["altitude_km"] if altitude else [])
-        for m, _ in self.prepared:
-            cols += m.columns
-        self.columns = tuple(cols)
+        self.columns = _columns(self.prepared, altitude)
         self.index = {c: i for i, c in enumerate(self.columns)}
         shape = (len(self.columns), n)
         if block is None:
@@ -91,8 +100,11 @@ class TorqueTable:
             out["shadow"] = self.block[self.index["shadow"], sl]
         return out
 
-    def write(self, sl: slice, g: Geometry, laps: Laps | None = None) -> None:
-        """The columns of epochs ``sl`` from the geometry ``g`` of those epochs."""
+    def write(self, sl: slice, g: Geometry, laps: Laps | None = None,
+              inputs: dict | None = None) -> None:
+        """The columns of epochs ``sl`` from the geometry ``g`` of those epochs
+        (``inputs``: ``{model name: its slow inputs interpolated to these epochs}``,
+        :class:`cbers_srp.coarse.SlowInputs`; a slow model not in it evaluates them itself)."""
         laps = laps or Laps(None)
         col = {name: self.block[j, sl] for j, name in enumerate(self.columns)}
         tmp = np.empty(len(g))
@@ -117,6 +129,8 @@ class TorqueTable:
                 j = self.index[model.columns[0]]
                 rows = self.block[j:j + (6 if model.force else 3), sl]
                 out = model.function(g, g.spacecraft, opts, out=rows)
+            elif model.slow_inputs is not None:
+                out = model.function(g, g.spacecraft, opts, inputs=(inputs or {}).get(model.name))
             else:
                 out = model.function(g, g.spacecraft, opts)
             if not isinstance(out, TorqueOutput):
@@ -161,7 +175,7 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
                 shadow="conical", shadow_in_torque: bool = True,
                 chunk_size=DEFAULT_CHUNK_SIZE, altitude: bool = False,
                 keep: Iterable[str] = (), progress: Callable[[float], None] | None = None,
-                profile=None, **options) -> TorqueRun:
+                profile=None, workers=None, env_step_s=None, **options) -> TorqueRun:
     """One pass: the geometry of ``t`` (arguments of :class:`cbers_srp.geometry.GeometryRun`)
     and the torques ``include`` names (:func:`cbers_srp.torque_models.resolve_include`) with
     ``options`` (each model's, :func:`cbers_srp.torque_models.prepare_models`).
@@ -171,37 +185,59 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
     torque leaves the shadow out.  ``altitude``: add ``altitude_km`` (WGS84).  ``keep``: names
     of :class:`cbers_srp.geometry.Geometry` arrays to return whole (``r_km``, ``r_sun_km``,
     ``shadow``, ...).  ``progress(fraction)`` after each chunk; ``profile``: a dict that
-    receives the wall time of each stage (:func:`profile_stages`)."""
+    receives the wall time of each stage (:func:`profile_stages`; with several workers, the
+    sum over the processes).
+
+    ``workers``: processes to split the time grid across (:mod:`cbers_srp.workers`): None
+    for the machine's usable cores, 1 for this process alone; a short span stays in this
+    process whatever the number (:func:`cbers_srp.workers.worker_count`).  The table and the
+    kept arrays are then in shared memory, written in place by every worker; the numbers,
+    and the error of a run that fails, are the same bit for bit whatever ``workers``.
+
+    ``env_step_s``: the step of the coarse grid on which the slowly varying inputs of the
+    environment's torques (albedo and infrared, the IGRF field, the NRLMSIS density) are
+    evaluated and interpolated (:mod:`cbers_srp.coarse`): None for each torque's default
+    (``torque_models.ALBEDO_STEP_S``, ``FIELD_STEP_S``, ``DENSITY_STEP_S``) on runs of
+    ``coarse.COARSE_MIN_EPOCHS`` epochs or more, 0 to evaluate them at every epoch."""
     laps = Laps(profile)
     models = resolve_include(include)
     run = GeometryRun(elements, t, propagator=propagator, shadow=shadow, spacecraft=spacecraft,
                       chunk_size=chunk_size)
     prepared = prepare_models(models, run.spacecraft, options)
-    keep = tuple(keep)
+    layouts = {k: field_layout(k) for k in keep}
     n = len(run)
-    table = TorqueTable(prepared, n, altitude=altitude)
-    kept: dict[str, np.ndarray] = {}
-    table.block[0] = run.t_s
-    table.t_s_written = True
+    procs = worker_count(workers, n)
+    columns = _columns(prepared, altitude)
+    table = TorqueTable(prepared, n, altitude=altitude,
+                        block=(shared_empty if procs > 1 else fresh_empty)((len(columns), n)))
+    empty = shared_empty if procs > 1 else np.empty
+    kept = {k: empty((n,) + tail, dtype) for k, (tail, dtype) in layouts.items()}
+    slow = SlowInputs(prepared, run.t_s, env_step_s)
     laps("setup")
-    for sl, g in run.chunks(laps, lambda sl: table.geometry_out(sl, shadow_in_torque)):
-        if keep and not kept:
-            kept = {k: np.empty((n,) + getattr(g, k).shape[1:], dtype=getattr(g, k).dtype)
-                    for k in keep}
-        for k in keep:
-            kept[k][sl] = getattr(g, k)
-        table.write(sl, g if shadow_in_torque else g.without_shadow(), laps)
-        if progress is not None:
-            progress(sl.stop / n)
-    if keep and not kept:  # no epoch at all
-        kept = {k: np.empty((0, 3) if k in ("r_km", "v_km_s", "r_sun_km") else 0) for k in keep}
+
+    def node_geometry(idx):
+        g = run.at(idx)
+        return g if shadow_in_torque else g.without_shadow()
+
+    def task(i0: int, i1: int) -> None:
+        for c0 in range(i0, i1, run.chunk_size):
+            sl = slice(c0, min(c0 + run.chunk_size, i1))
+            g = run.chunk(sl.start, sl.stop, laps, table.geometry_out(sl, shadow_in_torque))
+            for k in kept:
+                kept[k][sl] = getattr(g, k)
+            if not shadow_in_torque:
+                g = g.without_shadow()
+            inputs = slow.for_chunk(sl, g, node_geometry, laps) if slow else None
+            table.write(sl, g, laps, inputs)
+
+    run_tasks(task_ranges(n, run.chunk_size), task, procs, progress=progress, laps=laps)
     frame = table.frame(run.t_utc)
     laps("assembly")
     return TorqueRun(frame, kept)
 
 
 def tabulate(geometry: Geometry, include=("srp", "fk"), *, altitude: bool = False,
-             **options):
+             env_step_s=None, **options):
     """The torque table of a geometry already computed
     (:func:`cbers_srp.geometry.compute_geometry`): the torques ``include`` names on it, with
     ``options``, as :func:`run_torques` would write them (same columns, same numbers), without
@@ -212,5 +248,7 @@ def tabulate(geometry: Geometry, include=("srp", "fk"), *, altitude: bool = Fals
     prepared = prepare_models(resolve_include(include), geometry.spacecraft, options)
     table = TorqueTable(prepared, len(geometry), altitude=altitude)
     if len(geometry):
-        table.write(slice(0, len(geometry)), geometry)
+        slow = SlowInputs(prepared, geometry.t_s, env_step_s)
+        sl = slice(0, len(geometry))
+        table.write(sl, geometry, None, slow.for_chunk(sl, geometry, None) if slow else None)
     return table.frame(geometry.t_utc)

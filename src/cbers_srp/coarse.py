@@ -1,0 +1,187 @@
+"""Slowly varying inputs on a coarse grid, interpolated to every epoch (issue 16).
+
+The Earth's albedo and infrared, the geomagnetic field and the air density change smoothly
+along the orbit, over minutes, while a run's step is often 10 s.  A torque model that
+declares its slowly varying inputs (``TorqueModel.slow_inputs``) has them evaluated at the
+*nodes* only: a subset of the run's own epochs, about ``step_s`` apart (:func:`coarse_nodes`),
+and interpolated to every epoch by the cubic Lagrange polynomial through the four nodes
+around it (two on each side; the first and last intervals use the four nodes at that end),
+in log space for the inputs the model names (the density, which falls exponentially with
+height).  The torque itself is then computed at every epoch from the interpolated inputs
+and the epoch's own geometry (attitude, array angle, wind).
+
+The nodes are fixed for the whole run, whatever the chunks or the workers: each chunk
+evaluates the nodes its epochs need, its own and the two beyond each end (their geometry
+from :meth:`cbers_srp.geometry.GeometryRun.at`), so the numbers do not depend on the split.
+At a node the interpolated value is the node's own, bit for bit.  The error against the
+evaluation at every epoch is measured in ``make bench`` (a year) and in
+``tests/test_coarse.py``: under 0.5 % of each torque's peak at the models' default steps.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._validate import shown
+from .geometry import join_geometries
+
+__all__ = [
+    "coarse_nodes",
+    "lagrange_weights",
+    "interpolate_nodes",
+    "SlowInputs",
+    "check_env_step",
+    "COARSE_MIN_EPOCHS",
+]
+
+COARSE_MIN_EPOCHS = 4096
+"""With the default steps (``env_step_s=None``), runs of fewer epochs are evaluated at
+every epoch: one orbit costs milliseconds either way, and its numbers stay the full
+model's."""
+
+
+def check_env_step(env_step_s) -> float | None:
+    """``env_step_s`` checked: None (each model's default step), 0 (every epoch) or a
+    positive number of seconds; ``ValueError`` naming it otherwise."""
+    if env_step_s is None:
+        return None
+    try:
+        ok = not isinstance(env_step_s, (bool, str)) and math.isfinite(float(env_step_s)) \
+            and float(env_step_s) >= 0.0
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ValueError(f"env_step_s: expected None (each torque's default), 0 (every epoch) "
+                         f"or a positive number of seconds, got {shown(env_step_s)}")
+    return float(env_step_s)
+
+
+def coarse_nodes(t_s: np.ndarray, step_s: float) -> np.ndarray | None:
+    """The node indices of a run with times ``t_s`` (s, increasing) for a coarse ``step_s``:
+    the first epoch at or after each ``t_s[0] + k step_s``, and the last epoch.  None where
+    interpolation would not pay or not work: ``step_s`` 0, fewer than 4 nodes, or nodes for
+    more than three epochs in four."""
+    n = t_s.size
+    if not step_s or n < 8:
+        return None
+    span = float(t_s[-1] - t_s[0])
+    grid = t_s[0] + step_s * np.arange(int(span // step_s) + 1)
+    nodes = np.unique(np.append(np.searchsorted(t_s, grid, side="left"), n - 1))
+    nodes = nodes[nodes < n]
+    if nodes.size < 4 or 4 * nodes.size > 3 * n:
+        return None
+    return nodes
+
+
+def _stencil_starts(nodes: np.ndarray, i: np.ndarray) -> np.ndarray:
+    """The first of the four stencil nodes of each epoch index ``i``: the node interval
+    [nodes[j], nodes[j + 1]) holding it, less one, kept inside 0 .. M - 4."""
+    j = np.searchsorted(nodes, i, side="right") - 1
+    return np.clip(j - 1, 0, nodes.size - 4)
+
+
+def lagrange_weights(t_nodes: np.ndarray, start: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The cubic Lagrange weights (4, n) at times ``t`` of the stencils
+    ``t_nodes[start + m]``, m = 0..3: ``w_m = prod_{q != m} (t - t_q) / (t_m - t_q)``.
+    At a node, 1 for it and 0 for the others, exactly (the same products)."""
+    x = [t_nodes[start + m] for m in range(4)]
+    d = [t - xm for xm in x]
+    w = np.empty((4, t.size))
+    for m in range(4):
+        num = np.ones(t.size)
+        den = np.ones(t.size)
+        for q in range(4):
+            if q != m:
+                num *= d[q]
+                den *= x[m] - x[q]
+        np.divide(num, den, out=w[m])
+    return w
+
+
+def interpolate_nodes(values: np.ndarray, start: np.ndarray, weights: np.ndarray,
+                      log: bool = False) -> np.ndarray:
+    """``sum_m w_m values[start + m]`` for values (M, ...) at the nodes: (n, ...) at the
+    epochs (``log``: of log(values), then exp, for positive values; at a node, its value
+    itself, as exp(log(x)) need not give x's last bit)."""
+    v = np.log(values) if log else values
+    shape = (-1,) + (1,) * (v.ndim - 1)
+    out = v[start] * weights[0].reshape(shape)
+    for m in range(1, 4):
+        out += v[start + m] * weights[m].reshape(shape)
+    if not log:
+        return out
+    np.exp(out, out=out)
+    at = weights == 1.0
+    hit = at.any(axis=0)
+    if hit.any():
+        out[hit] = values[(start + np.argmax(at, axis=0))[hit]]
+    return out
+
+
+class SlowInputs:
+    """The slowly varying inputs of the prepared models (``[(model, options)]``) that have
+    them, for a run of times ``t_s``: grouped by step (``env_step_s``: None for each model's
+    ``slow_step_s`` on runs of ``COARSE_MIN_EPOCHS`` epochs or more, 0 for none, else one
+    step for all), one set of nodes per step.
+
+    :meth:`for_chunk` ``(sl, g, node_geometry)`` returns ``{model name: inputs}`` for the
+    epochs ``sl`` (geometry ``g``), the inputs interpolated from the nodes;
+    ``node_geometry(idx)`` gives the geometry of nodes outside the chunk.  A model left out
+    of the result computes its inputs at every epoch itself.
+    """
+
+    def __init__(self, prepared, t_s: np.ndarray, env_step_s=None):
+        step = check_env_step(env_step_s)
+        if step is None and t_s.size < COARSE_MIN_EPOCHS:
+            step = 0.0
+        self.t_s = t_s
+        groups: dict[float, list] = {}
+        for model, opts in prepared:
+            if model.slow_inputs is None:
+                continue
+            h = model.slow_step_s if step is None else step
+            groups.setdefault(float(h), []).append((model, opts))
+        self.groups = []
+        for h, members in groups.items():
+            nodes = coarse_nodes(t_s, h)
+            if nodes is not None:
+                self.groups.append((nodes, members))
+
+    def __bool__(self) -> bool:
+        return bool(self.groups)
+
+    def for_chunk(self, sl: slice, g, node_geometry, laps=None) -> dict:
+        out: dict = {}
+        i = np.arange(sl.start, sl.stop)
+        plans, beyond = [], []
+        for nodes, members in self.groups:
+            starts = _stencil_starts(nodes, i)
+            lo = int(starts[0])
+            idx = nodes[lo:int(starts[-1]) + 4]
+            plans.append((idx, starts - lo, members))
+            beyond.append(idx[(idx < sl.start) | (idx >= sl.stop)])
+        # The nodes beyond the chunk's ends (at most two at each end per grid), every grid's
+        # in one more geometry call: the only epochs a run propagates twice.
+        extra = np.unique(np.concatenate(beyond))
+        halo = node_geometry(extra) if extra.size else None
+        for idx, starts, members in plans:
+            inside = (idx >= sl.start) & (idx < sl.stop)
+            parts = [g.take(idx[inside] - sl.start)]
+            if halo is not None and not inside.all():
+                before, after = idx[idx < sl.start], idx[idx >= sl.stop]
+                parts = ([halo.take(np.searchsorted(extra, before))] if before.size else []) \
+                    + parts + ([halo.take(np.searchsorted(extra, after))] if after.size else [])
+            nodes_g = join_geometries(parts)
+            if laps is not None:
+                laps("coarse")
+            weights = lagrange_weights(self.t_s[idx], starts, self.t_s[sl])
+            for model, opts in members:
+                values = model.slow_inputs(nodes_g, nodes_g.spacecraft, opts)
+                out[model.name] = {k: interpolate_nodes(v, starts, weights,
+                                                        log=k in model.log_inputs)
+                                   for k, v in values.items()}
+                if laps is not None:
+                    laps(model.name)
+        return out
