@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["sparse_dot", "norm_into", "deg360_into", "rotate3"]
+__all__ = ["sparse_dot", "norm_into", "deg360_into", "rotate3", "DEG_PER_RAD"]
 
 
 def sparse_dot(coefs, comps):
@@ -34,12 +34,16 @@ def norm_into(out, x, y, z, tmp):
     np.sqrt(out, out=out)
 
 
+DEG_PER_RAD = 180.0 / np.pi
+"""np.degrees's own factor: x * DEG_PER_RAD is np.degrees(x), bit for bit, and faster."""
+
+
 def deg360_into(out, x_rad, from_atan2=False, tmp=None):
     """Degrees in [0, 360) written into ``out``.  atan2's (-180, 180] needs only a shift of
     the negatives (``from_atan2``): 360 (d < 0) is added to every d (adding 0.0 leaves d as
     it is, and is faster than a masked add); other angles are reduced by remainder.
     ``tmp``: scratch of out's size."""
-    np.degrees(x_rad, out=out)
+    np.multiply(x_rad, DEG_PER_RAD, out=out)
     if from_atan2:
         shift = np.less(out, 0.0)
         tmp = np.multiply(shift, 360.0, out=tmp)

@@ -93,14 +93,22 @@ def nadir_axes_components(rx, ry, rz, vx, vy, vz, r2=None, out=None):
     inertial component j of body axis i (x_b, y_b, z_b), written into ``out`` when given
     (a ``(3, 3, N)`` array); ``h = r x v`` as a tuple of three arrays.
     """
-    hx = ry * vz
-    hx -= rz * vy
-    hy = rz * vx
-    hy -= rx * vz
-    hz = rx * vy
-    hz -= ry * vx
-    hn = np.sqrt(hx * hx + hy * hy + hz * hz)
-    rn = np.sqrt(rx * rx + ry * ry + rz * rz if r2 is None else r2)
+    tmp = np.empty(np.shape(rx))
+    hx = np.multiply(ry, vz)
+    hx -= np.multiply(rz, vy, out=tmp)
+    hy = np.multiply(rz, vx)
+    hy -= np.multiply(rx, vz, out=tmp)
+    hz = np.multiply(rx, vy)
+    hz -= np.multiply(ry, vx, out=tmp)
+    hn = np.multiply(hx, hx)
+    hn += np.multiply(hy, hy, out=tmp)
+    hn += np.multiply(hz, hz, out=tmp)
+    hn = np.sqrt(hn)
+    if r2 is None:
+        r2 = rx * rx
+        r2 += ry * ry
+        r2 += rz * rz
+    rn = np.sqrt(r2)
     ih = -1.0 / hn
     ir = -1.0 / rn
     axes = np.empty((3, 3) + np.shape(rx)) if out is None else out
@@ -112,7 +120,7 @@ def nadir_axes_components(rx, ry, rz, vx, vy, vz, r2=None, out=None):
     y, z = axes[1], axes[2]
     for i, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):  # x = y cross z
         np.multiply(y[a, ...], z[b, ...], out=axes[0, i, ...])
-        axes[0, i, ...] -= y[b, ...] * z[a, ...]
+        axes[0, i, ...] -= np.multiply(y[b, ...], z[a, ...], out=tmp)
     return axes, (hx, hy, hz), hn, rn
 
 

@@ -386,19 +386,32 @@ def _osculating_anomalies(rc, vc, h, hn, rn, tmp):
     rx, ry, rz = rc
     hx, hy, hz = h
     # Node n = z x h = (-h_y, h_x, 0); h x n = (-h_z h_x, -h_z h_y, h_x^2 + h_y^2).
-    nn2 = hx * hx + hy * hy
-    r_dot_n = ry * hx - rx * hy
-    r_dot_hxn = rz * nn2 - hz * (rx * hx + ry * hy)
+    nn2 = np.multiply(hx, hx)
+    nn2 += np.multiply(hy, hy, out=tmp)
+    r_dot_n = np.multiply(ry, hx)
+    r_dot_n -= np.multiply(rx, hy, out=tmp)
+    r_dot_hxn = np.multiply(rz, nn2, out=nn2)
+    hr = np.multiply(rx, hx)
+    hr += np.multiply(ry, hy, out=tmp)
+    hr *= hz
+    r_dot_hxn -= hr
     r_dot_n *= hn
     u = np.arctan2(r_dot_hxn, r_dot_n)
-    leg = r_dot_hxn * r_dot_hxn  # sqrt, not np.hypot: several times faster
+    leg = np.multiply(r_dot_hxn, r_dot_hxn, out=hr)  # sqrt, not np.hypot: several times faster
     leg += np.multiply(r_dot_n, r_dot_n, out=tmp)
     np.sqrt(leg, out=leg)
     cos_u = np.divide(r_dot_n, leg, out=r_dot_n)
     sin_u = np.divide(r_dot_hxn, leg, out=r_dot_hxn)
     vx, vy, vz = vc
-    rv = rx * vx + ry * vy + rz * vz
-    f = np.arctan2(hn * rv / rn, hn * hn / rn - MU_WGS72_KM3_S2)
+    rv = np.multiply(rx, vx)
+    rv += np.multiply(ry, vy, out=tmp)
+    rv += np.multiply(rz, vz, out=tmp)
+    rv *= hn
+    rv /= rn                                    # |h| (r . v) / |r|
+    x = np.multiply(hn, hn, out=leg)
+    x /= rn
+    x -= MU_WGS72_KM3_S2                        # |h|^2 / |r| - mu
+    f = np.arctan2(rv, x, out=rv)
     return f, u, cos_u, sin_u
 
 

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import sparse_dot
 from ._validate import (broadcast_vectors, finite_array, in_unit_interval, nonnegative,
                         scalar_out, unit_vectors, vectors3)
 from .attitude import array_angle_components
@@ -185,12 +184,66 @@ def array_in_plane_force_N(area_m2, specular, diffuse, beta_rad, pressure_Pa):
 
 # --- the facet model -------------------------------------------------------------------
 
-def _axpy(acc, weight, coef):
-    """acc += weight * coef for the non-zero coefficients of a 3-vector (in place)."""
-    for i in range(3):
-        c = float(coef[i])
-        if c != 0.0:
-            acc[i] += weight * c
+class _Sums:
+    """Accumulators of n epochs that start with their first term (no zeros to add to):
+    ``add(row, weight, coef)`` does row += weight * coef, ``tmp`` is scratch."""
+
+    def __init__(self, rows: int, n: int):
+        self.data = np.empty((rows, n))
+        self.used = [False] * rows
+        self.tmp = np.empty(n)
+
+    def add(self, row: int, weight, coef: float = 1.0) -> None:
+        if coef == 0.0:
+            return
+        if not self.used[row]:
+            if coef == 1.0:
+                np.copyto(self.data[row], weight)
+            else:
+                np.multiply(weight, coef, out=self.data[row])
+            self.used[row] = True
+        elif coef == 1.0:
+            self.data[row] += weight
+        else:
+            self.data[row] += np.multiply(weight, coef, out=self.tmp)
+
+    def add3(self, row: int, weight, coef) -> None:
+        """Rows ``row .. row + 2`` += weight * the 3-vector ``coef``."""
+        for i in range(3):
+            self.add(row + i, weight, float(coef[i]))
+
+    def rows(self):
+        """The accumulated rows (zero where nothing was added)."""
+        for i, used in enumerate(self.used):
+            if not used:
+                self.data[i].fill(0.0)
+        return self.data
+
+
+def _cosine_into(out, normal, s):
+    """out = normal . s for a constant 3-vector and three (n,) components, leaving out exact
+    zeros (a body face's normal has one non-zero component)."""
+    first = True
+    for c, x in zip(normal, s, strict=True):
+        c = float(c)
+        if c == 0.0:
+            continue
+        if first:
+            if c == 1.0:
+                np.copyto(out, x)
+            elif c == -1.0:
+                np.negative(x, out=out)
+            else:
+                np.multiply(x, c, out=out)
+            first = False
+        elif c == 1.0:
+            out += x
+        elif c == -1.0:
+            out -= x
+        else:
+            out += x * c
+    if first:
+        out.fill(0.0)
 
 
 class FacetSums:
@@ -222,20 +275,20 @@ class FacetSums:
                               2.0 * area * cd / 3.0, r, np.cross(r, n0), np.cross(r, m0)))
 
     def _sums(self, s, ca, sa):
-        """sum ws, sum ws r (3, n), sum wn n (3, n), sum wn r x n (3, n), for pressure 1."""
+        """sum ws, sum ws r (3, n), sum wn n (3, n), sum wn r x n (3, n), for pressure 1
+        (rows 0, 1-3, 4-6 and 7-9 of one array), and a scratch array."""
         n = s[0].shape[0]
-        s1, r1, gn, gt = np.zeros(n), np.zeros((3, n)), np.zeros((3, n)), np.zeros((3, n))
-        lit, wn, tmp = np.empty(n), np.empty(n), np.empty(n)
+        acc = _Sums(10, n)
+        lit, wn, tmp = np.empty(n), np.empty(n), acc.tmp
         for art, n0, m0, a_s, a_cs, a_cd, r, rxn0, rxm0 in self.plan:
-            c = sparse_dot(n0, s)
+            _cosine_into(lit, n0, s)
             if art:
-                np.multiply(c, ca, out=lit)
-                np.multiply(sparse_dot(m0, s), sa, out=tmp)
+                lit *= ca
+                _cosine_into(tmp, m0, s)
+                tmp *= sa
                 lit += tmp
-            else:
-                np.copyto(lit, c)
             np.maximum(lit, 0.0, out=lit)
-            if not lit.any():  # unlit over the whole chunk (the array's back)
+            if art and not lit.any():  # unlit over the whole chunk (the array's back)
                 continue
             # wn = lit (a_cs lit + a_cd), ws = a_s lit
             if a_cs:
@@ -248,17 +301,18 @@ class FacetSums:
             if a_s != 0.0:
                 if a_s != 1.0:
                     lit *= a_s  # lit now holds ws
-                s1 += lit
-                _axpy(r1, lit, r)
+                acc.add(0, lit)
+                acc.add3(1, lit, r)
             if art:
                 for trig, normal, arm in ((ca, n0, rxn0), (sa, m0, rxm0)):
-                    np.multiply(wn, trig, out=tmp)
-                    _axpy(gn, tmp, normal)
-                    _axpy(gt, tmp, arm)
+                    np.multiply(wn, trig, out=lit)  # ws is used: lit is free again
+                    acc.add3(4, lit, normal)
+                    acc.add3(7, lit, arm)
             else:
-                _axpy(gn, wn, n0)
-                _axpy(gt, wn, rxn0)
-        return s1, r1, gn, gt, tmp
+                acc.add3(4, wn, n0)
+                acc.add3(7, wn, rxn0)
+        rows = acc.rows()
+        return rows[0], rows[1:4], rows[4:7], rows[7:10], tmp
 
     def force_torque(self, sx, sy, sz, pressure, ca, sa, out=None):
         """``(Fx, Fy, Fz, Nx, Ny, Nz)`` in body axes, N and N m, for the Sun's body

@@ -64,14 +64,16 @@ def _visible_fraction(a, b, c):
 
 def _abc(r, r_sun):
     """Apparent radii of the Sun (a) and Earth (b) and their separation (c), rad, seen from
-    ``r`` (Montenbruck & Gill 2000, Eq. 3.85-3.86)."""
-    d = r_sun - r
-    dn = np.linalg.norm(d, axis=-1)
-    rn = np.linalg.norm(r, axis=-1)
-    a = np.arcsin(SUN_RADIUS_KM / dn)
-    b = np.arcsin(EARTH_RADIUS_KM / rn)
-    # atan2 keeps c accurate near 0 and pi, where acos of the cosine would not be.
-    c = np.arctan2(np.linalg.norm(np.cross(-r, d), axis=-1), np.einsum("...i,...i", -r, d))
+    ``r`` (Montenbruck & Gill 2000, Eq. 3.85-3.86).  Written out by component: a run's
+    penumbra is a few points per chunk, where np.cross and np.linalg.norm would cost more in
+    calls than in arithmetic."""
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    dx, dy, dz = r_sun[..., 0] - x, r_sun[..., 1] - y, r_sun[..., 2] - z
+    a = np.arcsin(SUN_RADIUS_KM / np.sqrt(dx * dx + dy * dy + dz * dz))
+    b = np.arcsin(EARTH_RADIUS_KM / np.sqrt(x * x + y * y + z * z))
+    # c between -r and d: atan2(|r x d|, -r . d), accurate near 0 and pi where acos is not.
+    cx, cy, cz = y * dz - z * dy, z * dx - x * dz, x * dy - y * dx
+    c = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), -(x * dx + y * dy + z * dz))
     return a, b, c
 
 

@@ -292,6 +292,10 @@ class SunGrid:
 
     def __init__(self, k0: int, xp: np.ndarray, fp: np.ndarray, frame: str):
         self.k0, self.xp, self.fp, self.frame = k0, xp, fp, frame
+        # Consecutive grid points (the usual case): the interval of a time is found by
+        # subtraction, and each interval's slope is kept (np.interp's own formula).
+        self.slopes = (np.diff(fp, axis=1) if xp.size > 1 and xp[-1] - xp[0] == xp.size - 1
+                       else None)
 
     @classmethod
     def covering(cls, t_utc, frame: str = "teme") -> SunGrid | None:
@@ -328,7 +332,9 @@ class SunGrid:
         # grid holding every point it asks for and skips the test.
         if sorted_ and ks.size and (ks[0] < self.xp[0] or ks[-1] + 1 > self.xp[-1]):
             raise ValueError("t_utc: outside the span this SunGrid was built for")
-        return _on_grid(ks, rem, self.xp, self.fp)
+        if self.slopes is None:
+            return _on_grid(ks, rem, self.xp, self.fp)
+        return _on_consecutive_grid(ks, rem, int(self.xp[0]), self.fp, self.slopes)
 
 
 def _grid_km(sub: np.ndarray, frame: str):
@@ -337,6 +343,22 @@ def _grid_km(sub: np.ndarray, frame: str):
     component contiguous.  The points are absolute, so a grid for a whole span and one for
     a chunk of it agree where they overlap, bit for bit."""
     return sub.astype(np.float64), np.ascontiguousarray(_cubic_km(sub * _SUB_STEP_NS, frame).T)
+
+
+def _on_consecutive_grid(ks, rem, k0: int, fp, slopes) -> np.ndarray:
+    """:func:`_on_grid` where the grid points are k0, k0 + 1, ...: ``np.interp``'s
+    ``slope (x - x_j) + f_j`` (its slope (f_j+1 - f_j) / (x_j+1 - x_j) with a denominator of
+    exactly 1), the interval j = ks - k0 by subtraction rather than a search: the same bits."""
+    x = rem.astype(np.float64)
+    x /= _SUB_STEP_NS
+    x += ks
+    x -= ks                                   # x - x_j, exactly as np.interp forms it
+    j = ks - k0
+    out = np.empty((3, ks.size))
+    for c in range(3):
+        np.multiply(slopes[c].take(j), x, out=out[c])
+        out[c] += fp[c].take(j)
+    return out
 
 
 def _on_grid(ks: np.ndarray, rem: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:

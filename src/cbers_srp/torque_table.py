@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._kernels import deg360_into, norm_into
+from ._kernels import DEG_PER_RAD, deg360_into, norm_into
 from ._timing import Laps
 from .coarse import SlowInputs
 from .geometry import DEFAULT_CHUNK_SIZE, GEOMETRY_STAGES, Geometry, GeometryRun, field_layout
@@ -115,7 +115,7 @@ class TorqueTable:
         deg360_into(col["arg_latitude_deg"], g.u_rad, sgp4, tmp)
         if not np.may_share_memory(g.shadow, col["shadow"]):  # see geometry_out
             np.copyto(col["shadow"], g.shadow)
-        np.degrees(g.array_angle_rad, out=col["array_angle_deg"])
+        np.multiply(g.array_angle_rad, DEG_PER_RAD, out=col["array_angle_deg"])  # np.degrees
         if not np.may_share_memory(g.sun_body, col["sun_body_x"]):
             for i, a in enumerate("xyz"):
                 np.copyto(col[f"sun_body_{a}"], g.sun_body[:, i])
