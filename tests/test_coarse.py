@@ -26,14 +26,23 @@ SLOW = ("albedo", "aero", "magnetic")
 
 def test_nodes_are_epochs_a_step_apart_with_the_last():
     t = np.arange(1000) * 10.0
-    nodes = coarse_nodes(t, 60.0)
+    nodes = coarse_nodes(t, 60.0).nodes
     assert nodes[0] == 0 and nodes[-1] == 999
     assert np.all(np.diff(nodes)[:-1] == 6) and np.diff(nodes)[-1] <= 6
     # An uneven axis: the first epoch at or after each multiple of the step.
     u = np.cumsum(np.r_[0.0, np.tile([7.0, 13.0], 400)])
-    nodes = coarse_nodes(u, 100.0)
+    nodes = coarse_nodes(u, 100.0).nodes
     grid = u[0] + 100.0 * np.arange(int((u[-1] - u[0]) // 100.0) + 1)
     assert np.array_equal(nodes, np.unique(np.r_[np.searchsorted(u, grid), u.size - 1]))
+    # Breaks: each segment starts its own grid, with its first and last epoch, and a
+    # stencil stays inside its segment; a segment too short for four nodes is all nodes.
+    grid = coarse_nodes(t, 60.0, breaks=(500, 503))
+    assert {499, 500, 502, 503} <= set(grid.nodes) and 501 in grid.nodes
+    starts = grid.starts(np.arange(1000))
+    seg = np.searchsorted([500, 503], np.arange(1000), side="right")
+    node_seg = np.searchsorted([500, 503], grid.nodes, side="right")
+    far = seg != 1
+    assert np.all(node_seg[starts[far]] == seg[far]) and np.all(node_seg[starts[far] + 3] == seg[far])
     assert coarse_nodes(t, 0.0) is None                 # full evaluation
     assert coarse_nodes(t, 10.0) is None                # a node at every epoch: no gain
     assert coarse_nodes(t[:12], 60.0) is None           # three nodes: no cubic
@@ -90,10 +99,11 @@ def _errors(t, **kw):
     return full, fast, out
 
 
-@pytest.mark.parametrize("day", [0.0, 182.0])
+@pytest.mark.parametrize("day", [0.5, 182.5])
 def test_default_steps_stay_within_half_a_percent_of_each_peak(day):
-    # One day at 10 s (16 orbits) in January and in August: the terminator, the eclipses,
-    # the beta angle and the field's and the air's daily pattern all pass through it.
+    # One day at 10 s (16 orbits) in January and in August, across a UTC midnight (where
+    # NRLMSIS's density jumps): the terminator, the eclipses, the beta angle and the field's
+    # and the air's daily pattern all pass through it.
     t = day * 86400.0 + np.arange(0.0, 86400.0, 10.0)
     full, fast, err = _errors(t)
     assert err["srp"] == 0.0 and err["gravity_gradient"] == 0.0  # not interpolated
@@ -102,9 +112,15 @@ def test_default_steps_stay_within_half_a_percent_of_each_peak(day):
     # The extra columns too: the parts of the albedo, the density, the field's norm.
     for c in ("albedo_reflected_N_norm_Nm", "albedo_ir_N_norm_Nm", "density_kg_m3", "B_norm_nT"):
         assert np.abs(fast[c] - full[c]).max() < 0.005 * full[c].abs().max(), c
-    # At the nodes of all three grids (every 360 s here) the numbers are the full ones.
+    # At the nodes of all three grids (every 360 s here: midnight is one) the numbers are
+    # the full ones.
     nodes = np.arange(0, t.size, 36)
     assert np.array_equal(fast.to_numpy()[nodes], full.to_numpy()[nodes])
+    # The density's jump at midnight is the model's: kept, not smoothed over.
+    rho = full["density_kg_m3"].to_numpy()
+    second = np.abs(np.diff(np.log(rho), 2))
+    assert second[4318] > 10 * np.median(second)  # the jump: a kink in log rho at midnight
+    assert np.array_equal(fast["density_kg_m3"].to_numpy()[4319:4321], rho[4319:4321])
 
 
 def test_a_coarser_step_is_less_accurate_and_the_error_is_measured():

@@ -60,12 +60,15 @@ def test_usable_cores_is_the_affinity_set():
 
 
 def test_task_ranges_cover_the_run_in_whole_chunks_and_bound_the_pipe():
-    for n, chunk in ((100, 7), (5, 16384), (1_000_000, 1), (16384 * 3, 16384)):
+    for n, chunk in ((100, 7), (5, 16384), (1_000_000, 1), (16384 * 3, 16384), (10**6, 16384)):
         tasks = task_ranges(n, chunk)
         assert tasks[0][0] == 0 and tasks[-1][1] == n
-        assert all(a[1] == b[0] for a, b in zip(tasks, tasks[1:], strict=False))
-        assert all((i1 - i0) % chunk == 0 for i0, i1 in tasks[:-1])
-        assert len(tasks) <= workers.MAX_TASKS
+        assert all(a[1] == b[0] and b[1] > b[0] for a, b in zip(tasks, tasks[1:], strict=False))
+        whole = tasks[:-8] if len(tasks) >= 10 else tasks[:-1]  # the last two chunks: in quarters
+        assert all(i0 % chunk == 0 and (i1 - i0) % chunk == 0 for i0, i1 in whole)
+        assert len(tasks) <= workers.MAX_TASKS + 6
+    tail = task_ranges(10 * 16384, 16384)[-8:]
+    assert [b - a for a, b in tail] == [4096] * 8
     assert task_ranges(0, 10) == []
 
 

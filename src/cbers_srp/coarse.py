@@ -7,8 +7,11 @@ declares its slowly varying inputs (``TorqueModel.slow_inputs``) has them evalua
 and interpolated to every epoch by the cubic Lagrange polynomial through the four nodes
 around it (two on each side; the first and last intervals use the four nodes at that end),
 in log space for the inputs the model names (the density, which falls exponentially with
-height).  The torque itself is then computed at every epoch from the interpolated inputs
-and the epoch's own geometry (attitude, array angle, wind).
+height).  A model may name the epochs where an input jumps (``slow_breaks``: NRLMSIS at
+each UTC midnight, its day of the year being a whole number): the grid then has a node on
+each side and no stencil reaches across.  The torque itself is then computed at every
+epoch from the interpolated inputs and the epoch's own geometry (attitude, array angle,
+wind).
 
 The nodes are fixed for the whole run, whatever the chunks or the workers: each chunk
 evaluates the nodes its epochs need, its own and the two beyond each end (their geometry
@@ -21,6 +24,7 @@ evaluation at every epoch is measured in ``make bench`` (a year) and in
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -29,6 +33,8 @@ from .geometry import join_geometries
 
 __all__ = [
     "coarse_nodes",
+    "CoarseGrid",
+    "utc_day_starts",
     "lagrange_weights",
     "interpolate_nodes",
     "SlowInputs",
@@ -58,28 +64,66 @@ def check_env_step(env_step_s) -> float | None:
     return float(env_step_s)
 
 
-def coarse_nodes(t_s: np.ndarray, step_s: float) -> np.ndarray | None:
-    """The node indices of a run with times ``t_s`` (s, increasing) for a coarse ``step_s``:
-    the first epoch at or after each ``t_s[0] + k step_s``, and the last epoch.  None where
+class CoarseGrid(NamedTuple):
+    """The nodes of a coarse grid: ``nodes`` (increasing epoch indices), and for each node
+    the positions in ``nodes`` of the first and the last node of its segment (``lo``,
+    ``hi``): a stencil never reaches across a segment's end."""
+
+    nodes: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+    def starts(self, i: np.ndarray) -> np.ndarray:
+        """The first of the four stencil nodes of each epoch index ``i``: the node interval
+        [nodes[j], nodes[j + 1]) holding it, less one, kept inside its segment (in a segment
+        of fewer than four nodes every epoch is a node, and any four around it will do)."""
+        j = np.searchsorted(self.nodes, i, side="right") - 1
+        lo, hi = self.lo[j], self.hi[j]
+        inside = np.minimum(np.maximum(j - 1, lo), hi - 3)
+        return np.where(hi - lo >= 3, inside, np.clip(j - 1, 0, self.nodes.size - 4))
+
+
+def _segment_nodes(t_s: np.ndarray, step_s: float) -> np.ndarray:
+    """The first epoch at or after each ``t_s[0] + k step_s``, and the last epoch."""
+    n = t_s.size
+    grid = t_s[0] + step_s * np.arange(int(float(t_s[-1] - t_s[0]) // step_s) + 1)
+    nodes = np.unique(np.append(np.searchsorted(t_s, grid, side="left"), n - 1))
+    return nodes[nodes < n]
+
+
+def coarse_nodes(t_s: np.ndarray, step_s: float, breaks=()) -> CoarseGrid | None:
+    """The coarse grid of a run with times ``t_s`` (s, increasing) for ``step_s``: in each
+    segment between ``breaks`` (the epochs where an input jumps, e.g. a new UTC day for
+    NRLMSIS), the first epoch at or after each ``k step_s`` from the segment's start, and the
+    segment's last epoch (every epoch of a segment too short for four nodes).  None where
     interpolation would not pay or not work: ``step_s`` 0, fewer than 4 nodes, or nodes for
     more than three epochs in four."""
     n = t_s.size
     if not step_s or n < 8:
         return None
-    span = float(t_s[-1] - t_s[0])
-    grid = t_s[0] + step_s * np.arange(int(span // step_s) + 1)
-    nodes = np.unique(np.append(np.searchsorted(t_s, grid, side="left"), n - 1))
-    nodes = nodes[nodes < n]
-    if nodes.size < 4 or 4 * nodes.size > 3 * n:
+    bounds = [0, *(int(b) for b in breaks), n]
+    nodes, lo, hi = [], [], []
+    count = 0
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        seg = _segment_nodes(t_s[a:b], step_s) + a
+        if seg.size < 4:
+            seg = np.arange(a, b)
+        nodes.append(seg)
+        lo.append(np.full(seg.size, count))
+        hi.append(np.full(seg.size, count + seg.size - 1))
+        count += seg.size
+    grid = CoarseGrid(*(np.concatenate(x) for x in (nodes, lo, hi)))
+    if grid.nodes.size < 4 or 4 * grid.nodes.size > 3 * n:
         return None
-    return nodes
+    return grid
 
 
-def _stencil_starts(nodes: np.ndarray, i: np.ndarray) -> np.ndarray:
-    """The first of the four stencil nodes of each epoch index ``i``: the node interval
-    [nodes[j], nodes[j + 1]) holding it, less one, kept inside 0 .. M - 4."""
-    j = np.searchsorted(nodes, i, side="right") - 1
-    return np.clip(j - 1, 0, nodes.size - 4)
+def utc_day_starts(t_utc) -> np.ndarray:
+    """The indices of the epochs that begin a new UTC day (after the first): where NRLMSIS's
+    inputs (the integer day of the year, the seconds of the day) jump, and its density with
+    them (by about 1 % for CBERS-4A)."""
+    day = np.asarray(t_utc).astype("datetime64[D]")
+    return np.flatnonzero(day[1:] != day[:-1]) + 1
 
 
 def lagrange_weights(t_nodes: np.ndarray, start: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -129,25 +173,27 @@ class SlowInputs:
     :meth:`for_chunk` ``(sl, g, node_geometry)`` returns ``{model name: inputs}`` for the
     epochs ``sl`` (geometry ``g``), the inputs interpolated from the nodes;
     ``node_geometry(idx)`` gives the geometry of nodes outside the chunk.  A model left out
-    of the result computes its inputs at every epoch itself.
+    of the result computes its inputs at every epoch itself.  ``t_utc``: the run's times,
+    for the models' ``slow_breaks`` (the epochs where an input jumps: segments of the grid).
     """
 
-    def __init__(self, prepared, t_s: np.ndarray, env_step_s=None):
+    def __init__(self, prepared, t_s: np.ndarray, env_step_s=None, t_utc=None):
         step = check_env_step(env_step_s)
         if step is None and t_s.size < COARSE_MIN_EPOCHS:
             step = 0.0
         self.t_s = t_s
-        groups: dict[float, list] = {}
+        groups: dict[tuple, list] = {}
         for model, opts in prepared:
             if model.slow_inputs is None:
                 continue
             h = model.slow_step_s if step is None else step
-            groups.setdefault(float(h), []).append((model, opts))
+            groups.setdefault((float(h), model.slow_breaks), []).append((model, opts))
         self.groups = []
-        for h, members in groups.items():
-            nodes = coarse_nodes(t_s, h)
-            if nodes is not None:
-                self.groups.append((nodes, members))
+        for (h, breaks), members in groups.items():
+            grid = coarse_nodes(t_s, h, () if breaks is None or not h or t_utc is None
+                                else breaks(t_utc))
+            if grid is not None:
+                self.groups.append((grid, members))
 
     def __bool__(self) -> bool:
         return bool(self.groups)
@@ -156,10 +202,10 @@ class SlowInputs:
         out: dict = {}
         i = np.arange(sl.start, sl.stop)
         plans, beyond = [], []
-        for nodes, members in self.groups:
-            starts = _stencil_starts(nodes, i)
+        for grid, members in self.groups:
+            starts = grid.starts(i)
             lo = int(starts[0])
-            idx = nodes[lo:int(starts[-1]) + 4]
+            idx = grid.nodes[lo:int(starts[-1]) + 4]
             plans.append((idx, starts - lo, members))
             beyond.append(idx[(idx < sl.start) | (idx >= sl.stop)])
         # The nodes beyond the chunk's ends (at most two at each end per grid), every grid's

@@ -37,6 +37,7 @@ import numpy as np
 from ._kernels import rotate3
 from ._validate import finite_array, vectors3
 from .albedo import DEFAULT_N_RINGS, earth_radiation_force_N, ring_grid
+from .coarse import utc_day_starts
 from .fuming_kuga import fuming_kuga_components
 from .geometry import Geometry
 from .igrf import igrf_field_teme_nT
@@ -109,7 +110,8 @@ class TorqueModel:
       and interpolates (:mod:`cbers_srp.coarse`), and calls ``function(geometry,
       spacecraft, options, inputs=...)`` with them; ``inputs=None`` (or no call with it):
       the function evaluates them at every epoch.  ``log_inputs``: the names interpolated
-      in log space.
+      in log space; ``slow_breaks(t_utc)``: the epochs where the inputs jump (the grid's
+      segments start there).
     """
 
     name: str
@@ -126,6 +128,7 @@ class TorqueModel:
     slow_inputs: Callable[..., Mapping[str, np.ndarray]] | None = None
     slow_step_s: float = 0.0
     log_inputs: tuple[str, ...] = ()
+    slow_breaks: Callable[[np.ndarray], np.ndarray] | None = None
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -365,7 +368,7 @@ for _model in (
                 extra_columns=("density_kg_m3",),
                 options={"solar_activity": "mean", "drag_coefficient": DEFAULT_DRAG_COEFFICIENT},
                 prepare=_aero_prepare, slow_inputs=_aero_inputs, slow_step_s=DENSITY_STEP_S,
-                log_inputs=("density_kg_m3",)),
+                log_inputs=("density_kg_m3",), slow_breaks=utc_day_starts),
     TorqueModel("magnetic", "mag_", _magnetic, "magnetic", extra_columns=("B_norm_nT",),
                 options={"residual_dipole_A_m2": DEFAULT_RESIDUAL_DIPOLE_A_M2},
                 prepare=_magnetic_prepare, slow_inputs=_magnetic_inputs, slow_step_s=FIELD_STEP_S),

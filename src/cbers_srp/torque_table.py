@@ -212,7 +212,7 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
                         block=(shared_empty if procs > 1 else fresh_empty)((len(columns), n)))
     empty = shared_empty if procs > 1 else np.empty
     kept = {k: empty((n,) + tail, dtype) for k, (tail, dtype) in layouts.items()}
-    slow = SlowInputs(prepared, run.t_s, env_step_s)
+    slow = SlowInputs(prepared, run.t_s, env_step_s, run.t_utc)
     laps("setup")
 
     def node_geometry(idx):
@@ -248,7 +248,7 @@ def tabulate(geometry: Geometry, include=("srp", "fk"), *, altitude: bool = Fals
     prepared = prepare_models(resolve_include(include), geometry.spacecraft, options)
     table = TorqueTable(prepared, len(geometry), altitude=altitude)
     if len(geometry):
-        slow = SlowInputs(prepared, geometry.t_s, env_step_s)
+        slow = SlowInputs(prepared, geometry.t_s, env_step_s, geometry.t_utc)
         sl = slice(0, len(geometry))
         table.write(sl, geometry, None, slow.for_chunk(sl, geometry, None) if slow else None)
     return table.frame(geometry.t_utc)

@@ -29,10 +29,10 @@ from __future__ import annotations
 import mmap
 import os
 import pickle
+import select
 import signal
 import struct
 import sys
-import time
 import warnings
 from collections.abc import Callable, Sequence
 
@@ -60,7 +60,7 @@ MAX_TASKS = 4096
 64 KiB hold 16,384); a run of more chunks groups several chunks into one task."""
 
 _TOKEN = struct.Struct("<i")
-_POLL_S = 0.02  # how often the parent looks at its children while it waits for them
+_POLL_S = 0.1  # how often the parent shows the progress while it waits for its children
 
 
 def usable_cores() -> int:
@@ -115,10 +115,19 @@ def shared_empty(shape, dtype=np.float64) -> np.ndarray:
 
 def task_ranges(n: int, chunk_size: int, max_tasks: int = MAX_TASKS) -> list[tuple[int, int]]:
     """The epoch ranges ``(i0, i1)`` of the tasks of a run of ``n`` epochs: whole chunks of
-    ``chunk_size``, several to a task when there would be more than ``max_tasks``."""
+    ``chunk_size`` (several to a task when there would be more than ``max_tasks``), the last
+    two cut in four, so that the processes finish together (the same tasks whatever the
+    number of processes: the chunks, and so the numbers, do not depend on it)."""
     n_chunks = -(-n // chunk_size)
     per_task = chunk_size * max(1, -(-n_chunks // max_tasks))
-    return [(i0, min(i0 + per_task, n)) for i0 in range(0, n, per_task)]
+    tasks = [(i0, min(i0 + per_task, n)) for i0 in range(0, n, per_task)]
+    if len(tasks) >= 4 and per_task >= 4:
+        tail = tasks[-2:]
+        del tasks[-2:]
+        for i0, i1 in tail:
+            cuts = np.linspace(i0, i1, 5).round().astype(int)
+            tasks += [(int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a]
+    return tasks
 
 
 def _die_with_parent(parent: int) -> None:
@@ -220,29 +229,21 @@ def _fork_children(n_procs, read_fd, tasks, do_task, shared, laps):
 
 def _collect(children, shared, n, progress, laps) -> None:
     """Wait for every child; merge their stage times into ``laps`` and show their warnings."""
-    pending = dict(children)
-    payloads: dict[int, bytes] = {}
-    for pid, fd in children:
-        os.set_blocking(fd, False)
-        payloads[pid] = b""
-    while pending:
-        for pid, fd in list(pending.items()):
-            try:
-                while chunk := os.read(fd, 1 << 16):
-                    payloads[pid] += chunk
-            except BlockingIOError:
-                pass
-            done, _ = os.waitpid(pid, os.WNOHANG)
-            if done:
-                with _suppress_os():
-                    while chunk := os.read(fd, 1 << 16):
-                        payloads[pid] += chunk
-                os.close(fd)
-                del pending[pid]
+    fds = {fd: pid for pid, fd in children}
+    payloads = {pid: b"" for pid, _ in children}
+    while fds:
+        # Woken as soon as a child writes or exits (its end of the pipe closes), or to show
+        # the progress.
+        ready, _, _ = select.select(list(fds), [], [], _POLL_S)
+        for fd in ready:
+            chunk = os.read(fd, 1 << 16)
+            if chunk:
+                payloads[fds[fd]] += chunk
+                continue
+            os.close(fd)
+            os.waitpid(fds.pop(fd), 0)
         if progress is not None:
             progress(int(shared.done.sum()) / n)
-        if pending:
-            time.sleep(_POLL_S)
     for data in payloads.values():
         if not data:
             continue  # a child that died: its tasks are left to do
