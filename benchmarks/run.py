@@ -1,30 +1,37 @@
-"""``make bench``: the seven figures of issue 5, measured side by side in one run.
+"""``make bench``: the speed, memory and accuracy figures of issues 5 and 16, measured side by
+side in one run and written, with the machine, the load and the repeats, to
+``benchmarks/results.md``.
 
 All on the TLE rebuilt from the report's Table 6.1 (``cbers_srp.tle.load_tle()``) and the
-CBERS-4A model (``cbers_srp.spacecraft.cbers4a()``), one year at a 10 s step
-(3,153,600 epochs):
+CBERS-4A model (``cbers_srp.spacecraft.cbers4a()``), at a 10 s step: a year (3,153,600
+epochs) and 30 days (259,200).
 
-1. ``orbit.sgp4_propagate`` alone (``Satrec.sgp4_array``, C++): the anchor;
-2. ``srp.torque_history``, everything on (SGP4, Sun, conical shadow, attitude, tracking
-   array, every facet, Fuming-Kuga columns): target <= 2.0 x (1);
-3. ``orbit.KeplerOrbit.propagate``: target <= 0.5 x (1);
-4. ``kepler.solve_kepler`` on 1e6 random (M, e), e in [0, 0.99], tol 1e-12 rad: ns per
-   solve, mean and largest Newton iterations; targets mean <= 3 for e < 0.1, max <= 6;
-5. a plain per-epoch Python loop doing (2)'s work (``benchmarks/plain_loop.py``), timed on
-   one orbit and scaled to the year: target (2) >= 100 x faster per epoch; its numbers
-   are checked against (2)'s on that orbit (1e-12 relative);
-6. peak memory of (2), in a fresh subprocess (tracemalloc, which sees numpy's
-   allocations, and the rise of the peak RSS): target <= 2 x the table it returns;
-7. ``make book`` on a warm environment (``.venv`` built, ``book/_build`` removed first by
-   ``make clean``, so that every notebook is executed): target < 180 s (``--skip-book``
-   leaves it out).
+The anchor (A) is SGP4 alone, measured fairly: the raw ``Satrec.sgp4_array`` in the
+pipeline's chunks (16,384 epochs) written into output arrays preallocated the way the
+pipeline allocates its table (``orbit.fresh_empty``).  Beside it: the same on numpy's own
+pages (which asks Linux for transparent huge pages), and ``orbit.sgp4_propagate`` on the
+whole span (the anchor of issue 5).  Every other time is given over A:
 
-Times on a shared machine vary from run to run, so (1)-(3) are measured interleaved,
-``--repeats`` times each, and the ratios are taken between the best (smallest) wall
-times; the best CPU times (``time.process_time``) give a second ratio, less sensitive to
-other processes.  The profile of (2) (the share of each stage) comes from
-``torque_history(..., profile=dict)`` in the same runs.  The table is printed and written,
-with the machine and the library versions, to ``benchmarks/results.md``.
+1. ``srp.torque_history`` (SGP4, Sun, conical shadow, attitude, tracking array, every
+   facet, Fuming-Kuga) with the default workers (the usable cores) and with one:
+   target <= 1.0 x A with two workers, for 30 days and for the year;
+2. ``orbit.KeplerOrbit.propagate``: target <= 0.5 x A;
+3. ``environment.environment_torques``, every torque on, the year: target <= 5 x A; its
+   error against the evaluation at every epoch (``env_step_s=0``), for each torque,
+   relative to its peak over the year: target <= 0.5 %;
+4. chapter 05's year (``environment_torques`` at 120 s for 365 days): target < 3 s;
+5. ``kepler.solve_kepler`` on 1e6 random (M, e): mean iterations <= 3 for e < 0.1, max <= 6;
+6. a plain per-epoch Python loop doing (1)'s work (``benchmarks/plain_loop.py``) on one
+   orbit: (1) >= 100 x faster per epoch, equal to 1e-12;
+7. the peak memory of (1) over the year in a fresh interpreter, one worker (tracemalloc,
+   the rise of the peak RSS) and the default workers (the peak of the proportional set
+   size summed over the process and its workers): <= 2 x the table;
+8. ``make book`` from ``make clean`` (every notebook executed): target <= 45 s, with the
+   execution time of each notebook from the build's log.
+
+The machine is shared, so the cases run interleaved (the order turned each round),
+``--repeats`` times; each figure gives the best and the median and the 1-minute load
+average before each run.  ``--skip-book`` and ``--days`` give a quick look.
 """
 
 from __future__ import annotations
@@ -36,9 +43,11 @@ import gc
 import json
 import os
 import platform
+import re
 import resource
 import subprocess
 import sys
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -51,16 +60,11 @@ sys.path.insert(0, str(HERE))
 
 YEAR_EPOCHS = 365 * 86400 // 10  # 3,153,600
 STEP_S = 10.0
+CHAPTER5_STEP_S = 120.0
+DAY_S = 86400.0
 
-TARGETS = {
-    "torque_history / sgp4": 2.0,
-    "kepler / sgp4": 0.5,
-    "mean iterations, e < 0.1": 3.0,
-    "max iterations, e in [0, 0.99]": 6,
-    "plain loop / torque_history per epoch": 100.0,
-    "peak memory / table size": 2.0,
-    "make book": 180.0,
-}
+TARGETS = {"srp": 1.0, "srp_1": 2.0, "kepler": 0.5, "env": 5.0, "error": 0.005,
+           "chapter5_s": 3.0, "memory": 2.0, "book_s": 45.0, "loop": 100.0}
 
 
 def _setup(days=None):
@@ -69,50 +73,107 @@ def _setup(days=None):
     from cbers_srp.tle import load_tle
 
     warnings.simplefilter("ignore", PropagationRangeWarning)  # a year from one TLE, on purpose
-    n = YEAR_EPOCHS if days is None else int(days * 86400 / STEP_S)
+    n = YEAR_EPOCHS if days is None else int(days * DAY_S / STEP_S)
     return load_tle(), cbers4a(), np.arange(n) * STEP_S
 
 
-def _timed(fn):
+def _cpu():
+    """CPU seconds of this process and of its reaped children (the workers)."""
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + ch.ru_utime + ch.ru_stime
+
+
+def _timed(fn, keep=False):
     gc.collect()
-    w0, c0 = time.perf_counter(), time.process_time()
+    load = os.getloadavg()[0]
+    w0, c0 = time.perf_counter(), _cpu()
     out = fn()
-    w1, c1 = time.perf_counter(), time.process_time()
-    del out
-    return w1 - w0, c1 - c0
+    w1, c1 = time.perf_counter(), _cpu()
+    return {"wall": w1 - w0, "cpu": c1 - c0, "load": load, "out": out if keep else None}
 
 
-# --- figures 1-3 ---------------------------------------------------------------------
+# --- the anchor -------------------------------------------------------------------------
 
-def bench_propagation(tle, sc, t, repeats, chunk_size):
+def fair_anchor(tle, t, chunk, empty=None):
+    """SGP4 alone as the pipeline runs it: ``Satrec.sgp4_array`` on each chunk of seconds
+    (the pipeline's own Julian-date split), the results written into (N, 3) arrays
+    preallocated like its table (``orbit.fresh_empty``; ``empty``: another allocator)."""
+    from cbers_srp.orbit import fresh_empty
+
+    empty = empty or fresh_empty
+    sat = tle.satrec()
+    n = t.size
+    e, r, v = np.empty(n, np.uint8), empty((n, 3)), empty((n, 3))
+    for i0 in range(0, n, chunk):
+        s = t[i0:i0 + chunk]
+        jd = np.full(s.shape, sat.jdsatepoch)
+        fr = sat.jdsatepochF + s / DAY_S
+        ee, rr, vv = sat.sgp4_array(jd, fr)
+        e[i0:i0 + chunk], r[i0:i0 + chunk], v[i0:i0 + chunk] = ee, rr, vv
+    return e, r, v
+
+
+# --- interleaved groups -----------------------------------------------------------------
+
+def interleaved(cases, repeats, keep=()):
+    """Each case ``repeats`` times, interleaved, the order turned each round: {name: [runs]}."""
+    names = list(cases)
+    runs = {k: [] for k in names}
+    for rep in range(repeats):
+        k = rep % len(names)
+        for name in names[k:] + names[:k]:
+            last = rep == repeats - 1
+            runs[name].append(_timed(cases[name], keep=last and name in keep))
+    return runs
+
+
+def year_cases(tle, t, chunk, profiles):
+    from cbers_srp.environment import environment_torques
     from cbers_srp.orbit import KeplerOrbit, sgp4_propagate
     from cbers_srp.srp import torque_history
 
     kepler = KeplerOrbit.from_tle(tle)
-    profiles = []
 
-    def history():
+    def srp_1():
         prof = {}
-        out = torque_history(tle, t, sc, chunk_size=chunk_size, profile=prof)
+        out = torque_history(tle, t, chunk_size=chunk, profile=prof, workers=1)
         profiles.append(prof)
         return out
 
-    cases = {"sgp4": lambda: sgp4_propagate(tle, t), "torque_history": history,
-             "kepler": lambda: kepler.propagate(t)}
-    order = list(cases)
-    wall = {k: [] for k in cases}
-    cpu = {k: [] for k in cases}
-    for rep in range(repeats):
-        # Interleaved, and the order turned each round, so that no case always runs first.
-        for name in order[rep % 3:] + order[:rep % 3]:
-            w, c = _timed(cases[name])
-            wall[name].append(w)
-            cpu[name].append(c)
-    best_history = int(np.argmin(wall["torque_history"]))
-    return wall, cpu, profiles[best_history]
+    return {
+        "anchor": lambda: fair_anchor(tle, t, chunk),
+        "anchor_numpy": lambda: fair_anchor(tle, t, chunk, np.empty),
+        "sgp4_propagate": lambda: sgp4_propagate(tle, t),
+        "srp": lambda: torque_history(tle, t, chunk_size=chunk),
+        "srp_1": srp_1,
+        "kepler": lambda: kepler.propagate(t),
+        "env": lambda: environment_torques(tle, t),
+    }
 
 
-# --- figure 4 ------------------------------------------------------------------------
+def best(runs, key="wall"):
+    return min(r[key] for r in runs)
+
+
+def median(runs, key="wall"):
+    return float(np.median([r[key] for r in runs]))
+
+
+def env_errors(fast, full):
+    """Each torque's largest error over its peak, and the extra columns' over theirs."""
+    from cbers_srp.torque_models import torque_models
+
+    out = {}
+    for m in torque_models(environmental=True):
+        cols = [m.column(f"N{a}_Nm") for a in "xyz"]
+        peak = float(full[m.column("N_norm_Nm")].max())
+        out[m.name] = float(np.abs(fast[cols].to_numpy() - full[cols].to_numpy()).max() / peak)
+    for c in ("albedo_reflected_N_norm_Nm", "albedo_ir_N_norm_Nm", "density_kg_m3", "B_norm_nT"):
+        out[c] = float(np.abs(fast[c] - full[c]).max() / full[c].abs().max())
+    return out
+
+
+# --- figures 5 and 6 ---------------------------------------------------------------------
 
 def bench_kepler_solver(repeats, n=1_000_000, seed=5):
     from cbers_srp.kepler import solve_kepler
@@ -120,31 +181,23 @@ def bench_kepler_solver(repeats, n=1_000_000, seed=5):
     rng = np.random.default_rng(seed)
     m = rng.uniform(-1000.0, 1000.0, n)  # M anywhere: many revolutions, both signs
     e = rng.uniform(0.0, 0.99, n)
-    times = [_timed(lambda: solve_kepler(m, e, tol_rad=1e-12))[0] for _ in range(repeats)]
+    times = [_timed(lambda: solve_kepler(m, e, tol_rad=1e-12))["wall"] for _ in range(repeats)]
     big_e, it = solve_kepler(m, e, tol_rad=1e-12, return_iterations=True)
     k = np.round(m / (2 * np.pi))
     residual = np.abs((big_e - 2 * np.pi * k) - e * np.sin(big_e) - (m - 2 * np.pi * k))
     low = e < 0.1
-    return {
-        "ns_per_solve": min(times) / n * 1e9,
-        "mean_it_low_e": float(it[low].mean()),
-        "max_it_low_e": int(it[low].max()),
-        "mean_it_all": float(it.mean()),
-        "max_it_all": int(it.max()),
-        "max_residual_rad": float(residual.max()),
-        "n": n,
-    }
+    return {"ns_per_solve": min(times) / n * 1e9, "mean_it_low_e": float(it[low].mean()),
+            "max_it_low_e": int(it[low].max()), "mean_it_all": float(it.mean()),
+            "max_it_all": int(it.max()), "max_residual_rad": float(residual.max()), "n": n}
 
 
-# --- figure 5 ------------------------------------------------------------------------
-
-def bench_plain_loop(tle, sc, repeats, chunk_size):
+def bench_plain_loop(tle, sc, repeats, chunk):
     from plain_loop import compare, plain_torque_history
 
     from cbers_srp.srp import torque_history
 
     t = np.arange(0.0, tle.period_s, STEP_S)  # one orbit
-    vec = torque_history(tle, t, sc, chunk_size=chunk_size).to_numpy()
+    vec = torque_history(tle, t, sc, chunk_size=chunk).to_numpy()
     times = []
     for _ in range(max(1, min(repeats, 3))):
         gc.collect()
@@ -156,7 +209,7 @@ def bench_plain_loop(tle, sc, repeats, chunk_size):
             "worst_column": col}
 
 
-# --- figure 6 ------------------------------------------------------------------------
+# --- figure 7: memory ---------------------------------------------------------------------
 
 def _rss_bytes() -> int:
     with open("/proc/self/statm") as f:
@@ -164,7 +217,8 @@ def _rss_bytes() -> int:
 
 
 def memory_child(mode: str, chunk_size: int, days):
-    """Run in a fresh interpreter: one torque_history over the span, print JSON."""
+    """Run in a fresh interpreter: one torque_history over the span, print JSON.  ``pss``:
+    wait for a line on stdin before the call (the parent samples the memory meanwhile)."""
     from cbers_srp.srp import torque_history
 
     tle, sc, t = _setup(days)
@@ -175,32 +229,83 @@ def memory_child(mode: str, chunk_size: int, days):
 
         tracemalloc.start()
         base, _ = tracemalloc.get_traced_memory()
-        table = torque_history(tle, t, sc, chunk_size=chunk_size)
+        table = torque_history(tle, t, sc, chunk_size=chunk_size, workers=1)
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         rise = peak - base
-    else:
+    elif mode == "rss":
         before = _rss_bytes()
-        table = torque_history(tle, t, sc, chunk_size=chunk_size)
+        table = torque_history(tle, t, sc, chunk_size=chunk_size, workers=1)
         max_after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
         rise = max_after - before  # the peak during the call over the RSS before it
+    else:
+        print("ready", flush=True)
+        sys.stdin.readline()
+        table = torque_history(tle, t, sc, chunk_size=chunk_size)
+        rise = -1  # measured by the parent
     size = int(table.memory_usage(deep=True).sum())
-    print(json.dumps({"mode": mode, "peak_rise_bytes": int(rise), "table_bytes": size}))
+    print(json.dumps({"mode": mode, "peak_rise_bytes": int(rise), "table_bytes": size}), flush=True)
+
+
+def _tree(pid):
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        with contextlib.suppress(OSError):
+            for task in os.listdir(f"/proc/{p}/task"):
+                with open(f"/proc/{p}/task/{task}/children") as f:
+                    todo += [int(x) for x in f.read().split()]
+    return out
+
+
+def _pss_bytes(pid) -> int:
+    total = 0
+    for p in _tree(pid):
+        with contextlib.suppress(OSError), open(f"/proc/{p}/smaps_rollup") as f:
+            for line in f:
+                if line.startswith("Pss:"):
+                    total += int(line.split()[1]) * 1024
+                    break
+    return total
+
+
+def _pss_child(cmd):
+    """The peak proportional set size of a child and its workers during its run, sampled
+    every 2 ms, over its size before the run."""
+    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                            cwd=ROOT)
+    assert proc.stdout.readline().strip() == "ready"
+    base = _pss_bytes(proc.pid)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.append(proc.stdout.readline()))
+    reader.start()
+    proc.stdin.write("go\n")
+    proc.stdin.flush()
+    peak = base
+    while reader.is_alive():
+        peak = max(peak, _pss_bytes(proc.pid))
+        time.sleep(0.002)
+    proc.wait()
+    result = json.loads(lines[0])
+    result["peak_rise_bytes"] = peak - base
+    return result
 
 
 def bench_memory(chunk_size, days):
     out = {}
-    for mode in ("tracemalloc", "rss"):
+    for mode in ("tracemalloc", "rss", "pss"):
         cmd = [sys.executable, str(Path(__file__).resolve()), "--memory-child", mode,
-               "--chunk-size", str(chunk_size)]
-        if days is not None:
-            cmd += ["--days", str(days)]
-        res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=True)
-        out[mode] = json.loads(res.stdout.strip().splitlines()[-1])
+               "--chunk-size", str(chunk_size)] + (["--days", str(days)] if days else [])
+        if mode == "pss":
+            out[mode] = _pss_child(cmd)
+        else:
+            res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=True)
+            out[mode] = json.loads(res.stdout.strip().splitlines()[-1])
     return out
 
 
-# --- figure 7 ------------------------------------------------------------------------
+# --- figure 8: the book ------------------------------------------------------------------
 
 def bench_book():
     import tempfile
@@ -211,207 +316,288 @@ def bench_book():
         # only the pages that changed, and execute no notebook at all.
         subprocess.call(["make", "clean"], cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
         f.flush()
+        load = os.getloadavg()[0]
         w0 = time.perf_counter()
         rc = subprocess.call(["make", "book"], cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
-    return {"seconds": time.perf_counter() - w0, "rc": rc, "log": str(log)}
+        seconds = time.perf_counter() - w0
+    pages = re.findall(r"(\S+\.(?:ipynb|md)): Executed notebook in ([0-9.]+) seconds",
+                       log.read_text())
+    return {"seconds": seconds, "rc": rc, "log": str(log), "load": load,
+            "pages": [(os.path.relpath(p, ROOT), float(s)) for p, s in pages]}
 
 
-# --- the report ----------------------------------------------------------------------
+# --- the report ---------------------------------------------------------------------------
 
 def _machine():
     cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
+    with contextlib.suppress(OSError), open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
     import pandas
     import sgp4
 
-    info = {
+    from cbers_srp.workers import usable_cores
+
+    return {
         "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "sgp4": sgp4.__version__,
-        "pandas": pandas.__version__,
-        "platform": platform.platform(),
+        "cpu": cpu, "cores": os.cpu_count(), "usable cores (workers by default)": usable_cores(),
+        "python": platform.python_version(), "numpy": np.__version__,
+        "sgp4": sgp4.__version__, "pandas": pandas.__version__, "platform": platform.platform(),
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "(unset)"),
+        "load average at start": "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg()),
     }
-    with contextlib.suppress(OSError):
-        info["load_average"] = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    return info
 
 
 def _verdict(ok):
     return "pass" if ok else "FAIL"
 
 
+def _spread(runs):
+    """best / median / worst wall, and the 1-minute load average over the runs."""
+    w = sorted(r["wall"] for r in runs)
+    loads = [r["load"] for r in runs]
+    return (f"best {w[0]:.3f} s, median {float(np.median(w)):.3f} s, worst {w[-1]:.3f} s; "
+            f"load {min(loads):.2f}-{max(loads):.2f}")
+
+
+def _table(heads, rows):
+    w = [max(len(str(r[i])) for r in rows + [heads]) for i in range(len(heads))]
+    lines = ["| " + " | ".join(str(h).ljust(w[i]) for i, h in enumerate(heads)) + " |",
+             "|" + "|".join("-" * (x + 2) for x in w) + "|"]
+    lines += ["| " + " | ".join(str(c).ljust(w[i]) for i, c in enumerate(r)) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _ratio(runs, anchor, key="wall"):
+    """best over best and median over median, against the anchor's runs."""
+    return best(runs, key) / best(anchor, key), median(runs, key) / median(anchor, key)
+
+
+def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n):
+    a, a30 = year["anchor"], month["anchor"]
+    rows = []
+
+    def add(name, runs, anchor, target, key="wall"):
+        rb, rm = _ratio(runs, anchor, key)
+        ok = "-" if target is None else _verdict(rb <= target)
+        rows.append((name, f"{rb:.2f} x (median {rm:.2f} x; best {best(runs):.3f} s)",
+                     "-" if target is None else f"<= {target} x A", ok))
+
+    rows.append(("A. fair anchor, year", f"{best(a):.3f} s ({best(a) / n * 1e9:.0f} ns/epoch; "
+                 f"median {median(a):.3f} s)", "-", "-"))
+    add("A'. on numpy's pages (THP asked for) / A", year["anchor_numpy"], a, None)
+    add("A''. sgp4_propagate, whole span / A", year["sgp4_propagate"], a, None)
+    add("1. SRP history, 30 days, default workers / A", month["srp"], a30, TARGETS["srp"])
+    add("1. SRP history, year, default workers / A", year["srp"], a, TARGETS["srp"])
+    add("1'. SRP history, 30 days, 1 worker / A", month["srp_1"], a30, TARGETS["srp_1"])
+    add("1'. SRP history, year, 1 worker / A", year["srp_1"], a, TARGETS["srp_1"])
+    add("2. KeplerOrbit.propagate / A", year["kepler"], a, TARGETS["kepler"])
+    add("3. every torque, year, default workers / A", year["env"], a, TARGETS["env"])
+    worst = max(errors[k] for k in ("srp", "albedo", "gravity_gradient", "aero", "magnetic"))
+    rows.append(("3'. each torque's error / its peak (year)",
+                 ", ".join(f"{k} {100 * errors[k]:.3f} %" for k in
+                           ("albedo", "aero", "magnetic", "gravity_gradient", "srp")),
+                 "<= 0.5 %", _verdict(worst <= TARGETS["error"])))
+    rows.append(("4. chapter 05's year (120 s, every torque)",
+                 f"{best(ch5):.2f} s (median {median(ch5):.2f} s)", "< 3 s",
+                 _verdict(best(ch5) < TARGETS["chapter5_s"])))
+    rows.append(("5. solve_kepler, 1e6 pairs, 1e-12 rad",
+                 f"{ks['ns_per_solve']:.0f} ns/solve; iterations mean {ks['mean_it_low_e']:.2f} "
+                 f"(e < 0.1), max {ks['max_it_all']} (e in [0, 0.99])",
+                 "mean <= 3, max <= 6", _verdict(ks["mean_it_low_e"] <= 3 and ks["max_it_all"] <= 6)))
+    per_epoch = best(year["srp_1"]) / n
+    speedup = pl["s_per_epoch"] / per_epoch
+    rows.append(("6. plain loop / (1'), per epoch",
+                 f"{speedup:,.0f} x ({pl['s_per_epoch'] * 1e6:.0f} us vs {per_epoch * 1e9:.0f} ns; "
+                 f"max rel. deviation {pl['max_rel_dev']:.1e})", ">= 100 x, 1e-12",
+                 _verdict(speedup >= TARGETS["loop"] and pl["max_rel_dev"] <= 1e-12)))
+    table = mem["tracemalloc"]["table_bytes"]
+    ratios = {k: mem[k]["peak_rise_bytes"] / table for k in mem}
+    rows.append(("7. peak memory of (1) / table",
+                 f"1 worker {ratios['tracemalloc']:.2f} x tracemalloc, {ratios['rss']:.2f} x RSS; "
+                 f"default workers {ratios['pss']:.2f} x PSS (table {table / 2**20:.0f} MiB)",
+                 "<= 2 x", _verdict(max(ratios.values()) <= TARGETS["memory"])))
+    if book is None:
+        rows.append(("8. make book (clean)", "skipped (--skip-book)", "<= 45 s", "-"))
+    else:
+        rows.append(("8. make book (clean)", f"{book['seconds']:.1f} s (load {book['load']:.2f})"
+                     + ("" if book["rc"] == 0 else f", exit {book['rc']}"), "<= 45 s",
+                     _verdict(book["rc"] == 0 and book["seconds"] <= TARGETS["book_s"])))
+    return rows
+
+
+def profile_lines(profile, n):
+    from cbers_srp.srp import PROFILE_STAGES
+
+    total = sum(profile.values())
+    lines = ["| stage | s | share | ns/epoch |", "|---|---|---|---|"]
+    for s in (s for s in PROFILE_STAGES if s in profile):
+        lines.append(f"| {s} | {profile[s]:.3f} | {100 * profile[s] / total:.1f} % | "
+                     f"{profile[s] / n * 1e9:.0f} |")
+    lines.append(f"| total | {total:.3f} | 100 % | {total / n * 1e9:.0f} |")
+    return lines
+
+
+def raw_lines(groups):
+    lines = ["| span | case | wall s, each run (load) | CPU s, all processes, each run | spread |",
+             "|---|---|---|---|---|"]
+    for span, runs in groups:
+        for name, rs in runs.items():
+            walls = ", ".join(f"{r['wall']:.3f} ({r['load']:.2f})" for r in rs)
+            cpus = ", ".join(f"{r['cpu']:.3f}" for r in rs)
+            lines.append(f"| {span} | {name} | {walls} | {cpus} | "
+                         f"{max(r['wall'] for r in rs) / best(rs):.2f} x |")
+    return lines
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--skip-book", action="store_true", help="leave out figure 7 (make book)")
+    ap.add_argument("--skip-book", action="store_true", help="leave out figure 8 (make book)")
     ap.add_argument("--repeats", type=int, default=5,
-                    help="interleaved repeats of figures 1-3 (best time taken; default 5)")
+                    help="interleaved repeats over the year (30 days: twice as many; default 5)")
     ap.add_argument("--chunk-size", type=int, default=None,
-                    help="torque_history's chunk_size (default: srp.DEFAULT_CHUNK_SIZE)")
+                    help="the pipeline's chunk_size (default: srp.DEFAULT_CHUNK_SIZE)")
     ap.add_argument("--days", type=float, default=None,
-                    help="a shorter span for a quick look (default: the year of the issue)")
+                    help="a shorter 'year' for a quick look (default 365 days)")
     ap.add_argument("--output", default=str(HERE / "results.md"), help="the Markdown report")
-    ap.add_argument("--memory-child", choices=("tracemalloc", "rss"), help=argparse.SUPPRESS)
+    ap.add_argument("--memory-child", choices=("tracemalloc", "rss", "pss"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
-    from cbers_srp.srp import DEFAULT_CHUNK_SIZE, PROFILE_STAGES
+    from cbers_srp.environment import environment_torques
+    from cbers_srp.srp import DEFAULT_CHUNK_SIZE
+    from cbers_srp.torque_models import ALBEDO_STEP_S, DENSITY_STEP_S, FIELD_STEP_S
 
     chunk = args.chunk_size or DEFAULT_CHUNK_SIZE
     if args.memory_child:
         memory_child(args.memory_child, chunk, args.days)
         return 0
-
     machine = _machine()
     tle, sc, t = _setup(args.days)
     n = t.size
-    print(f"make bench: {n:,} epochs at {STEP_S:g} s, chunk_size {chunk}, "
-          f"{args.repeats} interleaved repeats; {machine['cpu']}, {machine['cores']} cores",
-          flush=True)
-
-    print("  figures 1-3: sgp4_propagate, torque_history, KeplerOrbit.propagate ...", flush=True)
-    wall, cpu, profile = bench_propagation(tle, sc, t, args.repeats, chunk)
-    best = {k: min(v) for k, v in wall.items()}
-    best_cpu = {k: min(v) for k, v in cpu.items()}
-    r_hist = best["torque_history"] / best["sgp4"]
-    r_kep = best["kepler"] / best["sgp4"]
-    print("  figure 4: solve_kepler ...", flush=True)
+    t30 = t[:int(30 * DAY_S / STEP_S)]
+    print(f"make bench: {n:,} epochs at {STEP_S:g} s, chunk_size {chunk}, {args.repeats} "
+          f"interleaved repeats; {machine['cpu']}, {machine['cores']} cores", flush=True)
+    environment_torques(tle, t[:20000])  # imports and first-call caches outside the timings
+    profiles: list[dict] = []
+    print("  the year: anchors, SRP history, Kepler, every torque ...", flush=True)
+    year = interleaved(year_cases(tle, t, chunk, profiles), args.repeats, keep=("env",))
+    fast = year["env"][-1].pop("out")
+    print("  30 days: anchor, SRP history ...", flush=True)
+    cases = year_cases(tle, t30, chunk, [])
+    month = interleaved({k: cases[k] for k in ("anchor", "srp", "srp_1")}, 2 * args.repeats)
+    print("  every torque at every epoch, for the errors ...", flush=True)
+    full = _timed(lambda: environment_torques(tle, t, env_step_s=0), keep=True)
+    errors = env_errors(fast, full.pop("out"))
+    del fast
+    gc.collect()
+    print("  chapter 05's year ...", flush=True)
+    t5 = np.arange(0.0, 365 * DAY_S, CHAPTER5_STEP_S)
+    ch5 = [_timed(lambda: environment_torques(tle, t5, solar_activity="mean"))
+           for _ in range(3)]
+    print("  solve_kepler, the plain loop, memory ...", flush=True)
     ks = bench_kepler_solver(min(args.repeats, 3))
-    print("  figure 5: the plain per-epoch loop on one orbit ...", flush=True)
     pl = bench_plain_loop(tle, sc, args.repeats, chunk)
-    per_epoch_vec = best["torque_history"] / n
-    speedup = pl["s_per_epoch"] / per_epoch_vec
-    print("  figure 6: peak memory in fresh subprocesses ...", flush=True)
     mem = bench_memory(chunk, args.days)
-    table_bytes = mem["tracemalloc"]["table_bytes"]
-    mem_ratio = mem["tracemalloc"]["peak_rise_bytes"] / table_bytes
-    rss_ratio = mem["rss"]["peak_rise_bytes"] / table_bytes
-    if args.skip_book:
-        book = None
-    else:
-        print("  figure 7: make book ...", flush=True)
+    book = None
+    if not args.skip_book:
+        print("  make book ...", flush=True)
         book = bench_book()
-    machine["load_average_end"] = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-
-    rows = [
-        ("1. sgp4_propagate, anchor", f"{best['sgp4']:.3f} s ({best['sgp4'] / n * 1e9:.0f} ns/epoch)",
-         "-", "-"),
-        ("2. torque_history / (1)", f"{r_hist:.2f} x ({best['torque_history']:.3f} s; "
-         f"CPU {best_cpu['torque_history'] / best_cpu['sgp4']:.2f} x)", "<= 2.0 x",
-         _verdict(r_hist <= TARGETS["torque_history / sgp4"])),
-        ("3. KeplerOrbit.propagate / (1)", f"{r_kep:.2f} x ({best['kepler']:.3f} s; "
-         f"CPU {best_cpu['kepler'] / best_cpu['sgp4']:.2f} x)", "<= 0.5 x",
-         _verdict(r_kep <= TARGETS["kepler / sgp4"])),
-        ("4. solve_kepler, 1e6 pairs, 1e-12 rad",
-         f"{ks['ns_per_solve']:.0f} ns/solve; iterations mean {ks['mean_it_low_e']:.2f} "
-         f"(e < 0.1), mean {ks['mean_it_all']:.2f} / max {ks['max_it_all']} (e in [0, 0.99])",
-         "mean <= 3 (e < 0.1), max <= 6",
-         _verdict(ks["mean_it_low_e"] <= 3.0 and ks["max_it_all"] <= 6)),
-        ("5. plain loop / (2), per epoch",
-         f"{speedup:,.0f} x ({pl['s_per_epoch'] * 1e6:.0f} us vs {per_epoch_vec * 1e9:.0f} ns; "
-         f"max rel. deviation {pl['max_rel_dev']:.1e})", ">= 100 x, equal to 1e-12",
-         _verdict(speedup >= 100.0 and pl["max_rel_dev"] <= 1e-12)),
-        ("6. peak memory of (2) / table",
-         f"{mem_ratio:.2f} x tracemalloc, {rss_ratio:.2f} x RSS (table "
-         f"{table_bytes / 2**20:.0f} MiB)", "<= 2.0 x", _verdict(max(mem_ratio, rss_ratio) <= 2.0)),
-        ("7. make book (warm)",
-         "skipped (--skip-book)" if book is None else
-         f"{book['seconds']:.0f} s" + ("" if book["rc"] == 0 else f" (exit {book['rc']}, see {book['log']})"),
-         "< 180 s", "-" if book is None else _verdict(book["rc"] == 0 and book["seconds"] < 180.0)),
-    ]
-
-    w = [max(len(r[i]) for r in rows + [("figure", "measured", "target", "result")]) for i in range(4)]
-    heads = ("figure", "measured", "target", "result")
-    lines = ["| " + " | ".join(h.ljust(w[i]) for i, h in enumerate(heads)) + " |",
-             "|" + "|".join("-" * (x + 2) for x in w) + "|"]
-    lines += ["| " + " | ".join(c.ljust(w[i]) for i, c in enumerate(r)) + " |" for r in rows]
-    table = "\n".join(lines)
+    machine["load average at end"] = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+    rows = figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n)
+    table = _table(("figure", "measured", "target", "result"), rows)
     print()
     print(table)
+    profile = profiles[int(np.argmin([r["wall"] for r in year["srp_1"]]))]
+    write_report(args, machine, n, chunk, table, profile, year, month, ch5, errors, full, mem,
+                 book, pl, ks, (ALBEDO_STEP_S, FIELD_STEP_S, DENSITY_STEP_S))
+    print(f"\nwritten: {os.path.relpath(args.output, ROOT)}")
+    return 0
 
-    total = sum(profile.values())
-    stages = [s for s in PROFILE_STAGES if s in profile]
-    prof_lines = ["| stage | s | share | ns/epoch |", "|---|---|---|---|"]
-    for s in stages:
-        prof_lines.append(f"| {s} | {profile[s]:.3f} | {100 * profile[s] / total:.1f} % | "
-                          f"{profile[s] / n * 1e9:.0f} |")
-    prof_lines.append(f"| total | {total:.3f} | 100 % | {total / n * 1e9:.0f} |")
-    print()
-    print("\n".join(prof_lines))
 
-    raw = ["| run | " + " | ".join(wall) + " |", "|---|" + "---|" * len(wall)]
-    for i in range(args.repeats):
-        cells = " | ".join(f"{wall[k][i]:.3f} s (CPU {cpu[k][i]:.3f})" for k in wall)
-        raw.append(f"| {i + 1} | {cells} |")
-
+def write_report(args, machine, n, chunk, table, profile, year, month, ch5, errors, full, mem,
+                 book, pl, ks, steps):
     md = [
         "# `make bench` results",
         "",
-        "Written by `benchmarks/run.py` (issue 5). Absolute times on this shared machine vary",
-        "from run to run; the figures are ratios between cases measured side by side in one run,",
-        f"each the best of {args.repeats} interleaved repeats.",
+        "Written by `benchmarks/run.py` (issues 5 and 16). The machine is shared: every case",
+        f"ran interleaved with the others, {args.repeats} times over the year and "
+        f"{2 * args.repeats} over 30 days, the",
+        "order turned each round; each figure is the best run over the anchor's best run",
+        "(the median over the median beside it), with the 1-minute load average before",
+        "each run in the raw times below.",
         "",
         "## Machine",
         "",
         *[f"- {k}: {v}" for k, v in machine.items()],
         "",
-        f"Span: {n:,} epochs at {STEP_S:g} s from the epoch of the TLE rebuilt from Table 6.1, "
-        f"CBERS-4A model, SGP4, conical shadow, chunk_size {chunk}.",
+        f"Span: {n:,} epochs at {STEP_S:g} s from the epoch of the TLE rebuilt from Table 6.1 "
+        f"(30 days: the first {int(30 * DAY_S / STEP_S):,}), CBERS-4A model, SGP4, conical "
+        f"shadow, chunk_size {chunk}.",
         "",
         "## Figures",
         "",
         table,
         "",
-        "Notes: (2) and (3) are the best wall time over the best wall time of (1); the CPU ratio",
-        "(`time.process_time`) is the same from the best CPU times. (4) times the solver on",
-        f"{ks['n']:,} pairs, M uniform in [-1000, 1000] rad, e uniform in [0, 0.99]; largest",
-        f"residual |E - e sin E - M| {ks['max_residual_rad']:.1e} rad (M reduced by 2 pi k);",
-        f"e < 0.1: max {ks['max_it_low_e']} iterations. (5) times `benchmarks/plain_loop.py` on "
-        f"one orbit ({pl['epochs']} epochs) and",
-        "compares per epoch with (2); its largest deviation from (2), relative to each quantity's",
-        f"scale, is {pl['max_rel_dev']:.1e} (in {pl['worst_column']}). (6) runs (2) once in a fresh",
-        "interpreter under tracemalloc (numpy reports its allocations to it) and once more for the",
-        "rise of ru_maxrss; the table size is `DataFrame.memory_usage(deep=True).sum()`.",
-        "(7) removes `book/_build` (`make clean`) and times `make book`, so every notebook runs.",
+        "A is the fair anchor: `Satrec.sgp4_array` on the pipeline's 16,384-epoch chunks, the",
+        "results written into (N, 3) arrays preallocated as the pipeline preallocates its",
+        "table (`orbit.fresh_empty`). A' is the same on numpy's own pages (numpy asks Linux",
+        "for transparent huge pages): where the kernel must compact memory to find them the",
+        "first touch costs more system time; A' / A above measures it, and `fresh_empty`",
+        "(the madvise(MADV_NOHUGEPAGE) advice) stays for the one-process table on that",
+        "evidence. With workers the table is in a shared anonymous mapping (shmem pages,",
+        "no huge pages). A'' is issue 5's anchor, `orbit.sgp4_propagate` on the whole span.",
         "",
-        "System time counts: `torque_history` and `KeplerOrbit.propagate` put their large",
-        "outputs on ordinary pages (`orbit.fresh_empty`), because on this machine Linux's",
-        "compaction for transparent huge pages made the first touch of the 480 MB table cost",
-        "0.6-0.9 s of system time per call, against 0.19 s on ordinary pages. The anchor (1)",
-        "is `sgp4_propagate` as it is, with numpy's and sgp4's own allocations.",
+        "The CPU times (raw times) count the workers: this process's and its reaped",
+        "children's (`getrusage`).",
         "",
-        "## Where the time of (2) goes",
+        "## Every torque: the coarse grid and its error",
         "",
-        "Stage times from `torque_history(..., profile=dict)` in the fastest run of (2):",
+        f"The slowly varying inputs are evaluated every {steps[0]:g} s (the albedo's and the",
+        f"infrared's torques), {steps[1]:g} s (the IGRF field) and {steps[2]:g} s (the NRLMSIS",
+        "density, in log) and interpolated by the 4-point Lagrange cubic (`cbers_srp.coarse`).",
+        "Against the evaluation at every epoch (`env_step_s=0`, "
+        f"{full['wall']:.1f} s wall, {full['cpu']:.1f} s CPU, load {full['load']:.2f}) over the",
+        "span, the largest error of each torque's components over the peak of its norm, and",
+        "of the other interpolated columns over their peaks:",
         "",
-        *prof_lines,
+        "| column | largest error / peak |",
+        "|---|---|",
+        *[f"| {k} | {100 * v:.4f} % |" for k, v in errors.items()],
         "",
-        "Stages: `setup` (time checks, UTC times, the output block, the Sun's grid for the span),",
-        "`sgp4` (`Satrec.sgp4_array` per chunk), `sun` (interpolation on the Sun's 10 min grid),",
-        "`shadow` (conical: cone tests, disc overlap in penumbra), `attitude` (Sun direction and",
-        "distance, nadir axes, the Sun in body axes, the array's tracking angle, u and f from the",
-        "state), `columns` (the geometry's columns of the table), `srp` (pressure, every facet's",
-        "force and torque, summed; |N|), `fk` (the Fuming-Kuga columns), `assembly` (the",
-        "DataFrame around the preallocated block, no copy). The geometry is `cbers_srp.geometry`",
-        "(once per epoch), each torque a model of `cbers_srp.torque_models`.",
+        f"Chapter 05's year (365 days at {CHAPTER5_STEP_S:g} s, every torque, mean activity), "
+        "each run (load): " + ", ".join(f"{r['wall']:.2f} s ({r['load']:.2f})" for r in ch5) + ".",
         "",
-        "## Raw times (wall, CPU) of figures 1-3",
+        "## Memory",
         "",
-        *raw,
+        "One worker: tracemalloc (numpy reports its allocations to it) and the rise of",
+        "ru_maxrss, each in a fresh interpreter. Default workers: the proportional set size",
+        "(Pss, shared pages divided among the processes that map them) summed over the",
+        "process and its workers, sampled every 2 ms, peak over the value before the call.",
+        "",
+        *[f"- {k}: peak rise {v['peak_rise_bytes'] / 2**20:.0f} MiB, table "
+          f"{v['table_bytes'] / 2**20:.0f} MiB" for k, v in mem.items()],
         "",
     ]
+    if book is not None:
+        pages = sum(s for _, s in book["pages"])
+        md += ["## The book", "",
+               f"`make clean && make book`: {book['seconds']:.1f} s (load {book['load']:.2f} at "
+               f"the start); the pages' execution, from the build's log, {pages:.1f} s of it; "
+               "the rest is Sphinx, the kernels' start and the build's own checks.", "",
+               "| page | executed in |", "|---|---|",
+               *[f"| {p} | {s:.2f} s |" for p, s in book["pages"]], ""]
+    md += ["## Where the time of (1') goes", "",
+           "Stage times from `torque_history(..., profile=dict, workers=1)` in its fastest "
+           "year run:", "", *profile_lines(profile, n), "",
+           "## Raw times", "", *raw_lines((("year", year), ("30 days", month))), "",
+           f"Notes: (5) times the solver on {ks['n']:,} pairs, M uniform in [-1000, 1000] rad, "
+           "e uniform in [0, 0.99];", f"largest residual |E - e sin E - M| "
+           f"{ks['max_residual_rad']:.1e} rad. (6) times `benchmarks/plain_loop.py` on one orbit "
+           f"({pl['epochs']} epochs);", "its largest deviation from (1), relative to each "
+           f"quantity's scale, is {pl['max_rel_dev']:.1e} (in {pl['worst_column']}).", ""]
     Path(args.output).write_text("\n".join(md))
-    print(f"\nwritten: {os.path.relpath(args.output, ROOT)}")
-    return 0
 
 
 if __name__ == "__main__":
