@@ -216,6 +216,23 @@ def _rss_bytes() -> int:
         return int(f.read().split()[1]) * resource.getpagesize()
 
 
+def _reset_peak_rss() -> bool:
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")  # resets VmHWM to the current RSS (Linux 4.0+)
+        return True
+    except OSError:
+        return False
+
+
+def _peak_rss_bytes() -> int:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    raise OSError("no VmHWM in /proc/self/status")
+
+
 def memory_child(mode: str, chunk_size: int, days):
     """Run in a fresh interpreter: one torque_history over the span, print JSON.  ``pss``:
     wait for a line on stdin before the call (the parent samples the memory meanwhile)."""
@@ -234,10 +251,14 @@ def memory_child(mode: str, chunk_size: int, days):
         tracemalloc.stop()
         rise = peak - base
     elif mode == "rss":
+        # The peak RSS from now on: ru_maxrss would keep the parent's from before exec (a
+        # large bench process), so the kernel's high-water mark is reset and read instead.
+        reset = _reset_peak_rss()
         before = _rss_bytes()
         table = torque_history(tle, t, sc, chunk_size=chunk_size, workers=1)
-        max_after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-        rise = max_after - before  # the peak during the call over the RSS before it
+        peak = (_peak_rss_bytes() if reset
+                else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
+        rise = peak - before  # the peak during the call over the RSS before it
     else:
         print("ready", flush=True)
         sys.stdin.readline()
@@ -571,8 +592,9 @@ def write_report(args, machine, n, chunk, table, profile, year, month, ch5, erro
         "",
         "## Memory",
         "",
-        "One worker: tracemalloc (numpy reports its allocations to it) and the rise of",
-        "ru_maxrss, each in a fresh interpreter. Default workers: the proportional set size",
+        "One worker: tracemalloc (numpy reports its allocations to it) and the rise of the",
+        "peak RSS (VmHWM, reset before the call), each in a fresh interpreter. Default",
+        "workers: the proportional set size",
         "(Pss, shared pages divided among the processes that map them) summed over the",
         "process and its workers, sampled every 2 ms, peak over the value before the call.",
         "",

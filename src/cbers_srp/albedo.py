@@ -86,7 +86,7 @@ KNOCKE_PERIOD_DAYS = 365.25
 # (tests/test_albedo.py::test_rings_converge_on_cbers4a_with_knocke_coefficients).
 DEFAULT_N_RINGS = 3
 
-_EPOCH_CHUNK = 2048  # epochs per chunk: the (37, chunk) temporaries (600 kB) stay in cache
+_EPOCH_CHUNK = 512  # epochs per chunk: the (37, chunk) temporaries (150 kB each) stay in cache
 
 
 class KnockeCoefficients(NamedTuple):
@@ -361,29 +361,53 @@ def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
     if rc.shape[0] == 1:
         twice = (np.repeat(x, 2, axis=0) for x in (rc, rsc, ac, rnc, days, alpha))
         return tuple((f[:1], tq[:1]) for f, tq in _chunk(*twice, spacecraft, grid, coef, s0, re))
+    s, pressures = _elements(rc, rsc, ac, rnc, days, grid, coef, s0, re)
+    normals = spacecraft.facet_normals(alpha)                          # (T, K, 3)
+    t, n_facets = rc.shape[0], normals.shape[1]
+    out = [(np.zeros((t, n_facets, 3)), np.zeros((t, n_facets, 3))) for _ in pressures]
+    buf = np.empty_like(s[2])
+    shapes = [np.empty_like(buf) for _ in range(4)]
+    for kf in range(n_facets):
+        lit = _lit(spacecraft, kf, normals[:, kf], s)
+        if lit is None:
+            continue
+        for i in range(3):
+            np.multiply(lit, s[i], out=shapes[i])
+        np.multiply(lit, lit, out=shapes[3])
+        for (force, torque), p in zip(out, pressures, strict=True):
+            _facet_force(spacecraft, kf, normals[:, kf],
+                         [_dot_rows(p, x, buf) for x in (*shapes, lit)], force[:, kf], torque[:, kf])
+    return tuple(out)
+
+
+def _elements(rc, rsc, ac, rnc, days, grid, coef, s0, re):
+    """Each element's light direction in body axes ``(sx, sy, sz)`` and its reflected and
+    emitted pressures (M / pi) Omega / c, Pa: (J, T) arrays."""
     edges, ring, cap, cpsi, spsi, dpsi = _rings(grid)
     cpsi, spsi, dpsi = cpsi[:, None], spsi[:, None], dpsi[:, None]
     dcos, ce_r, se_r, cl_r, sl_r = _ring_geometry(rnc, edges, re)
-    ce, se, cl, sl = ce_r[ring], se_r[ring], cl_r[ring], sl_r[ring]
-    omega = dcos[ring] * dpsi
+    se = se_r[ring]
     # Light direction (satellite -> element) in body axes: nadir is +z_b, azimuth from x_b.
-    s = (se * cpsi, se * spsi, ce)
+    s = (se * cpsi, se * spsi, ce_r[ring])
+    del se
     # The ground point p = cos(lambda) r_hat + sin(lambda) (cos psi x_b + sin psi y_b):
     # only its cosine to the Sun and its z (the sine of its latitude) are needed.
     rhat = rc / rnc[:, None]
     sun_n = np.sqrt(_dot3(rsc, rsc))
     sun_hat = rsc / sun_n[:, None]
     xb, yb = ac[:, 0], ac[:, 1]
+    cl, sl = cl_r[ring], sl_r[ring]
 
-    def ground(ru, xu, yu):  # p . u from r_hat . u, x_b . u, y_b . u (T,)
+    def ground(ru, xu, yu, cl, sl):  # p . u from r_hat . u, x_b . u, y_b . u (T,)
         h = cpsi * xu
         h += spsi * yu
         h *= sl
         h += cl * ru
         return h
 
-    cos_sun = ground(*(_dot3(e, sun_hat) for e in (rhat, xb, yb)))
-    sin_lat = np.clip(ground(rhat[:, 2], xb[:, 2], yb[:, 2]), -1.0, 1.0)
+    cos_sun = ground(*(_dot3(e, sun_hat) for e in (rhat, xb, yb)), cl, sl)
+    sin_lat = np.clip(ground(rhat[:, 2], xb[:, 2], yb[:, 2], cl, sl), -1.0, 1.0)
+    del cl, sl
     irr = s0 * (AU_KM / sun_n) ** 2                                   # S at the Earth, W/m^2
     w = 2.0 * np.pi / KNOCKE_PERIOD_DAYS * days
     cw, sw = np.cos(w), np.sin(w)
@@ -391,21 +415,8 @@ def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
     alb = coef.a0 + (coef.c0 + coef.c1 * cw + coef.c2 * sw) * sin_lat + coef.a2 * p2
     emi = coef.e0 + (coef.k0 + coef.k1 * cw + coef.k2 * sw) * sin_lat + coef.e2 * p2
     # Pressures (M / pi) Omega / c of each element, Pa: reflected and emitted.
-    k = irr / (np.pi * C_M_S) * omega
-    pressures = (k * alb * np.maximum(cos_sun, 0.0), k * emi * 0.25)
-    normals = spacecraft.facet_normals(alpha)                          # (T, K, 3)
-    t, n_facets = rc.shape[0], normals.shape[1]
-    out = [(np.zeros((t, n_facets, 3)), np.zeros((t, n_facets, 3))) for _ in pressures]
-    buf = np.empty_like(ce)
-    for kf in range(n_facets):
-        lit = _lit(spacecraft, kf, normals[:, kf], s)
-        if lit is None:
-            continue
-        shapes = [lit * s[i] for i in range(3)] + [lit * lit, lit]
-        for (force, torque), p in zip(out, pressures, strict=True):
-            _facet_force(spacecraft, kf, normals[:, kf], [_dot_rows(p, x, buf) for x in shapes],
-                         force[:, kf], torque[:, kf])
-    return tuple(out)
+    k = irr / (np.pi * C_M_S) * (dcos[ring] * dpsi)
+    return s, (k * alb * np.maximum(cos_sun, 0.0), k * emi * 0.25)
 
 
 def _lit(spacecraft, kf, normal, s):

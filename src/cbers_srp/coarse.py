@@ -201,30 +201,29 @@ class SlowInputs:
     def for_chunk(self, sl: slice, g, node_geometry, laps=None) -> dict:
         out: dict = {}
         i = np.arange(sl.start, sl.stop)
-        plans, beyond = [], []
+        plans = []
         for grid, members in self.groups:
             starts = grid.starts(i)
             lo = int(starts[0])
-            idx = grid.nodes[lo:int(starts[-1]) + 4]
-            plans.append((idx, starts - lo, members))
-            beyond.append(idx[(idx < sl.start) | (idx >= sl.stop)])
-        # The nodes beyond the chunk's ends (at most two at each end per grid), every grid's
-        # in one more geometry call: the only epochs a run propagates twice.
-        extra = np.unique(np.concatenate(beyond))
-        halo = node_geometry(extra) if extra.size else None
+            plans.append((grid.nodes[lo:int(starts[-1]) + 4], starts - lo, members))
+        # Every grid's nodes in one geometry: the chunk's own, taken from it, and those beyond
+        # its ends (at most two at each end per grid) in one more geometry call, the only
+        # epochs a run propagates twice.
+        union = np.unique(np.concatenate([idx for idx, _, _ in plans]))
+        inside = (union >= sl.start) & (union < sl.stop)
+        parts = [g.take(union[inside] - sl.start)] if inside.any() else []
+        if not inside.all():
+            halo = node_geometry(union[~inside])
+            before = int(np.count_nonzero(union < sl.start))
+            parts = [halo.take(slice(0, before))] + parts + [halo.take(slice(before, None))]
+        nodes_g = join_geometries([p for p in parts if len(p)])
+        if laps is not None:
+            laps("coarse")
         for idx, starts, members in plans:
-            inside = (idx >= sl.start) & (idx < sl.stop)
-            parts = [g.take(idx[inside] - sl.start)]
-            if halo is not None and not inside.all():
-                before, after = idx[idx < sl.start], idx[idx >= sl.stop]
-                parts = ([halo.take(np.searchsorted(extra, before))] if before.size else []) \
-                    + parts + ([halo.take(np.searchsorted(extra, after))] if after.size else [])
-            nodes_g = join_geometries(parts)
-            if laps is not None:
-                laps("coarse")
+            sub = nodes_g if idx.size == union.size else nodes_g.take(np.searchsorted(union, idx))
             weights = lagrange_weights(self.t_s[idx], starts, self.t_s[sl])
             for model, opts in members:
-                values = model.slow_inputs(nodes_g, nodes_g.spacecraft, opts)
+                values = model.slow_inputs(sub, sub.spacecraft, opts)
                 out[model.name] = {k: interpolate_nodes(v, starts, weights,
                                                         log=k in model.log_inputs)
                                    for k, v in values.items()}

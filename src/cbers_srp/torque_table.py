@@ -192,7 +192,9 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
     for the machine's usable cores, 1 for this process alone; a short span stays in this
     process whatever the number (:func:`cbers_srp.workers.worker_count`).  The table and the
     kept arrays are then in shared memory, written in place by every worker; the numbers,
-    and the error of a run that fails, are the same bit for bit whatever ``workers``.
+    and the error of a run that fails, are the same bit for bit whatever ``workers``.  (Such a
+    table stays in that memory: a process the caller forks later shares it rather than
+    copying it on write.)
 
     ``env_step_s``: the step of the coarse grid on which the slowly varying inputs of the
     environment's torques (albedo and infrared, the IGRF field, the NRLMSIS density) are
