@@ -264,11 +264,11 @@ def earth_radiation_force_N(r_sat_km, r_sun_km, t, spacecraft, body_frame, array
         parts = _chunk(r[sl], rs[sl], a[sl], rn[sl], days[sl], alpha[sl], spacecraft, grid,
                        coef, s0, re)
         for key, (f, tq) in zip((("fa", "ta"), ("fi", "ti")), parts, strict=True):
-            out[key[0]][sl] = f.sum(axis=1)
-            out[key[1]][sl] = tq.sum(axis=1)
+            out[key[0]][sl] = np.add.reduce(f, axis=0).T               # facet after facet
+            out[key[1]][sl] = np.add.reduce(tq, axis=0).T
         if per_facet:
-            ff[sl] = parts[0][0] + parts[1][0]
-            ft[sl] = parts[0][1] + parts[1][1]
+            ff[sl] = (parts[0][0] + parts[1][0]).transpose(2, 0, 1)
+            ft[sl] = (parts[0][1] + parts[1][1]).transpose(2, 0, 1)
     res = [out["fa"] + out["fi"], out["ta"] + out["ti"], out["fa"], out["ta"], out["fi"], out["ti"]]
     res += [ff, ft] if per_facet else []
     if single:
@@ -354,30 +354,42 @@ def _dot3(a, b):
 
 
 def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
-    """((albedo force, torque), (infrared force, torque)) per facet, (T, K, 3) each, for one
+    """((albedo force, torque), (infrared force, torque)) per facet, (K, 3, T) each, for one
     chunk of epochs (the module docstring's grid and model).  Arrays are (J, T), epochs on
     the contiguous axis, and every sum over elements runs in element order.  One epoch is
     computed twice (T >= 2: a sum over the rows of a (J, 1) array would run pairwise)."""
     if rc.shape[0] == 1:
         twice = (np.repeat(x, 2, axis=0) for x in (rc, rsc, ac, rnc, days, alpha))
-        return tuple((f[:1], tq[:1]) for f, tq in _chunk(*twice, spacecraft, grid, coef, s0, re))
+        return tuple((f[..., :1], tq[..., :1])
+                     for f, tq in _chunk(*twice, spacecraft, grid, coef, s0, re))
     s, pressures = _elements(rc, rsc, ac, rnc, days, grid, coef, s0, re)
     normals = spacecraft.facet_normals(alpha)                          # (T, K, 3)
     t, n_facets = rc.shape[0], normals.shape[1]
-    out = [(np.zeros((t, n_facets, 3)), np.zeros((t, n_facets, 3))) for _ in pressures]
-    buf = np.empty_like(s[2])
-    shapes = [np.empty_like(buf) for _ in range(4)]
+    out = [(np.zeros((n_facets, 3, t)), np.zeros((n_facets, 3, t))) for _ in pressures]
+    w, buf = np.empty_like(s[2]), np.empty_like(s[2])
     for kf in range(n_facets):
         lit = _lit(spacecraft, kf, normals[:, kf], s)
         if lit is None:
             continue
-        for i in range(3):
-            np.multiply(lit, s[i], out=shapes[i])
-        np.multiply(lit, lit, out=shapes[3])
+        axis = _axis(spacecraft, kf)
         for (force, torque), p in zip(out, pressures, strict=True):
-            _facet_force(spacecraft, kf, normals[:, kf],
-                         [_dot_rows(p, x, buf) for x in (*shapes, lit)], force[:, kf], torque[:, kf])
+            np.multiply(p, lit, out=w)                                 # w = p cos
+            w_lit = _dot_rows(w, lit, buf)
+            # A face whose normal is +-e_a is lit by s_a = +-cos itself: sum w s_a = +-sum w cos.
+            sums = [(w_lit if axis[1] > 0 else -w_lit) if i == axis[0] else _dot_rows(w, s[i], buf)
+                    for i in range(3)]
+            _facet_force(spacecraft, kf, normals[:, kf], sums + [w_lit, np.add.reduce(w, axis=0)],
+                         force[kf], torque[kf])
     return tuple(out)
+
+
+def _axis(spacecraft, kf) -> tuple[int, float]:
+    """(a, +-1) when facet ``kf`` is fixed with the normal +-e_a, else (-1, 0)."""
+    n = spacecraft.normals[kf]
+    if spacecraft.articulated[kf] or np.count_nonzero(n) != 1:
+        return -1, 0.0
+    a = int(np.flatnonzero(n)[0])
+    return (a, float(n[a])) if abs(float(n[a])) == 1.0 else (-1, 0.0)
 
 
 def _elements(rc, rsc, ac, rnc, days, grid, coef, s0, re):
@@ -444,16 +456,16 @@ def _facet_force(spacecraft, kf, normal, sums, force, torque):
     """plate_force_N summed over the elements, for facet ``kf``: with w = p cos, ``sums``
     are sum_j w s_j (three components), sum_j w cos and sum_j w (T,), and
     F = -A [(1 - Cs) sum_j w s_j + 2 (Cs sum_j w cos + Cd/3 sum_j w) n]; and r_cp x F.
-    Written into ``force`` and ``torque`` (T, 3)."""
+    Written into ``force`` and ``torque`` (3, T)."""
     cs, cd = float(spacecraft.specular[kf]), float(spacecraft.diffuse[kf])
     area = float(spacecraft.area_m2[kf])
     q = cs * sums[3] + (cd / 3.0) * sums[4]
     q *= 2.0
     for i in range(3):
-        f = (1.0 - cs) * sums[i]
+        f = np.multiply(sums[i], 1.0 - cs, out=force[i])
         f += q * normal[:, i]
         f *= -area
-        force[:, i] = f
     r = [float(x) for x in spacecraft.r_cp_m[kf]]
     for i, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):  # r x F
-        torque[:, i] = r[a] * force[:, b] - r[b] * force[:, a]
+        np.multiply(force[b], r[a], out=torque[i])
+        torque[i] -= r[b] * force[a]
