@@ -35,7 +35,7 @@ IGRF14_PATH = pathlib.Path(__file__).resolve().parent / "data" / "igrf" / "IGRF1
 
 IGRF_RADIUS_KM = 6371.2  # IGRF's reference radius a (Alken et al. 2021, Eq. 1)
 
-_CHUNK = 512  # epochs per chunk: the (14, 14, 512) temporaries stay in cache
+_CHUNK = 256  # epochs per chunk: the (14, 14, 256) temporaries stay in cache
 
 
 class ShcModel(NamedTuple):
@@ -196,6 +196,18 @@ def _coefficient_grid(model: ShcModel):
     return g, h
 
 
+def _harmonics(phi, m_max: int):
+    """cos(m phi) and sin(m phi), m = 0..m_max, (m_max + 1, N), by the angle-addition
+    recurrence from cos phi and sin phi (two trigonometric calls, not 2 (m_max + 1))."""
+    c, s = np.empty((m_max + 1, phi.size)), np.empty((m_max + 1, phi.size))
+    c[0], s[0] = 1.0, 0.0
+    c1, s1 = np.cos(phi), np.sin(phi)
+    for m in range(1, m_max + 1):
+        c[m] = c[m - 1] * c1 - s[m - 1] * s1
+        s[m] = s[m - 1] * c1 + c[m - 1] * s1
+    return c, s
+
+
 def _sum_orders(a, b):
     """sum_m a[n, m] b[n, m] for (n, m, N) arrays: (n, N), the orders added in turn for
     every epoch (the same bits whatever the batch; the epochs are the contiguous axis)."""
@@ -220,20 +232,28 @@ def _field_chunk(model: ShcModel, r, tn):
     nmax = gg.shape[1] - 1
     p, dp = _legendre_table(theta, nmax)
     orders = np.arange(nmax + 1, dtype=float)[:, None]
-    cm, sm = np.cos(orders * phi), np.sin(orders * phi)               # (M, N)
-    scale = (IGRF_RADIUS_KM / rad) ** np.arange(2, nmax + 3, dtype=float)[:, None]  # (a/r)^(n+2)
+    cm, sm = _harmonics(phi, nmax)                                    # cos m phi, sin m phi (M, N)
+    scale = np.empty((nmax + 1, tn.size))                             # (a/r)^(n+2)
+    ratio = IGRF_RADIUS_KM / rad
+    np.multiply(ratio, ratio, out=scale[0])
+    for n in range(1, nmax + 1):
+        np.multiply(scale[n - 1], ratio, out=scale[n])
     # Per degree n: sum_m P (g cos + h sin), sum_m dP (g cos + h sin), sum_m m P (h cos - g sin),
-    # with g = g_k + w (g_k+1 - g_k) in each interval k of the model's times: linear in w.
+    # with g = g_k + w (g_k+1 - g_k) at each epoch, k the interval of the model's times.
     sums = np.zeros((3, nmax + 1, tn.size))
     for k in np.unique(i):
         sel = slice(None) if np.all(i == k) else i == k
-        c, s, pk, dpk = cm[None, :, sel], sm[None, :, sel], p[:, :, sel], dp[:, :, sel]
-        for g, h, weight in ((gg[k], hh[k], None), (gg[k + 1] - gg[k], hh[k + 1] - hh[k], w[sel])):
-            gc = g[:, :, None] * c + h[:, :, None] * s                  # (n, m, N)
-            hs = (h * orders[:, 0])[:, :, None] * c - (g * orders[:, 0])[:, :, None] * s
-            part = (_sum_orders(pk, gc), _sum_orders(dpk, gc), _sum_orders(pk, hs))
-            for j in range(3):
-                sums[j][:, sel] += part[j] if weight is None else part[j] * weight
+        c, s, ws = cm[None, :, sel], sm[None, :, sel], w[sel]
+        g = gg[k][:, :, None] + (gg[k + 1] - gg[k])[:, :, None] * ws     # (n, m, N)
+        h = hh[k][:, :, None] + (hh[k + 1] - hh[k])[:, :, None] * ws
+        gc = g * c
+        gc += h * s
+        hs = h * c
+        hs -= g * s
+        hs *= orders[:, 0][None, :, None]
+        pk, dpk = p[:, :, sel], dp[:, :, sel]
+        for j, (a, b) in enumerate(((pk, gc), (dpk, gc), (pk, hs))):
+            sums[j][:, sel] = _sum_orders(a, b)
     degree = np.arange(nmax + 1, dtype=float)[:, None]
     br = np.add.reduce(scale * (degree + 1.0) * sums[0], axis=0)
     bt = -np.add.reduce(scale * sums[1], axis=0)
