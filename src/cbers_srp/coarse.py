@@ -77,10 +77,22 @@ class CoarseGrid(NamedTuple):
         """The first of the four stencil nodes of each epoch index ``i``: the node interval
         [nodes[j], nodes[j + 1]) holding it, less one, kept inside its segment (in a segment
         of fewer than four nodes every epoch is a node, and any four around it will do)."""
-        j = np.searchsorted(self.nodes, i, side="right") - 1
+        j = _intervals(self.nodes, i)
+        if self.lo[0] == 0 and self.hi[0] == self.nodes.size - 1:  # one segment
+            return np.clip(j - 1, 0, self.nodes.size - 4)
         lo, hi = self.lo[j], self.hi[j]
         inside = np.minimum(np.maximum(j - 1, lo), hi - 3)
         return np.where(hi - lo >= 3, inside, np.clip(j - 1, 0, self.nodes.size - 4))
+
+
+def _intervals(nodes: np.ndarray, i: np.ndarray) -> np.ndarray:
+    """``searchsorted(nodes, i, "right") - 1`` for consecutive epoch indices ``i``: the
+    nodes' intervals spread by repetition over the span, no search per epoch."""
+    a, b = np.searchsorted(nodes, [i[0], i[-1]], side="right") - 1
+    js = np.arange(a, b + 1)
+    edges = np.clip(nodes[js], i[0], None)
+    counts = np.diff(np.append(edges, i[-1] + 1))
+    return np.repeat(js, counts)
 
 
 def _segment_nodes(t_s: np.ndarray, step_s: float) -> np.ndarray:
@@ -128,32 +140,38 @@ def utc_day_starts(t_utc) -> np.ndarray:
 
 def lagrange_weights(t_nodes: np.ndarray, start: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The cubic Lagrange weights (4, n) at times ``t`` of the stencils
-    ``t_nodes[start + m]``, m = 0..3: ``w_m = prod_{q != m} (t - t_q) / (t_m - t_q)``.
-    At a node, 1 for it and 0 for the others, exactly (the same products)."""
-    x = [t_nodes[start + m] for m in range(4)]
-    d = [t - xm for xm in x]
+    ``t_nodes[start + m]``, m = 0..3: ``w_m = prod_{q != m} (t - t_q) / (t_m - t_q)``,
+    the denominators once per stencil and the numerators from two pair products.  At a node,
+    1 for it and 0 for the others, exactly: numerator and denominator are then the same
+    products of the same differences, in the same order."""
+    x = [t_nodes[m:t_nodes.size - 3 + m] for m in range(4)]           # each stencil's nodes
+    dx = {(m, q): x[m] - x[q] for m in range(4) for q in range(4) if m != q}
+    den = [dx[0, 1] * (dx[0, 2] * dx[0, 3]), dx[1, 0] * (dx[1, 2] * dx[1, 3]),
+           (dx[2, 0] * dx[2, 1]) * dx[2, 3], (dx[3, 0] * dx[3, 1]) * dx[3, 2]]
+    d = [t - xm.take(start) for xm in x]
+    p01 = d[0] * d[1]
+    p23 = d[2] * d[3]
     w = np.empty((4, t.size))
-    for m in range(4):
-        num = np.ones(t.size)
-        den = np.ones(t.size)
-        for q in range(4):
-            if q != m:
-                num *= d[q]
-                den *= x[m] - x[q]
-        np.divide(num, den, out=w[m])
+    for m, num in enumerate((d[1] * p23, d[0] * p23, p01 * d[3], p01 * d[2])):
+        np.divide(num, den[m].take(start), out=w[m])
     return w
 
 
 def interpolate_nodes(values: np.ndarray, start: np.ndarray, weights: np.ndarray,
                       log: bool = False) -> np.ndarray:
-    """``sum_m w_m values[start + m]`` for values (M, ...) at the nodes: (n, ...) at the
-    epochs (``log``: of log(values), then exp, for positive values; at a node, its value
-    itself, as exp(log(x)) need not give x's last bit)."""
+    """``sum_m w_m values[start + m]`` for values (M,) or (M, k) at the nodes: (n,) or
+    (n, k) at the epochs, an (n, k) result as the transposed view of (k, n) rows (``log``:
+    of log(values), then exp, for positive values; at a node, its value itself, as
+    exp(log(x)) need not give x's last bit)."""
     v = np.log(values) if log else values
-    shape = (-1,) + (1,) * (v.ndim - 1)
-    out = v[start] * weights[0].reshape(shape)
-    for m in range(1, 4):
-        out += v[start + m] * weights[m].reshape(shape)
+    rows = v[None] if v.ndim == 1 else np.ascontiguousarray(v.T)
+    out = np.empty((rows.shape[0], start.size))
+    tmp = np.empty(start.size)
+    for row, o in zip(rows, out, strict=True):
+        np.multiply(row.take(start), weights[0], out=o)
+        for m in range(1, 4):
+            o += np.multiply(row.take(start + m), weights[m], out=tmp)
+    out = out[0] if v.ndim == 1 else out.T
     if not log:
         return out
     np.exp(out, out=out)
