@@ -60,6 +60,7 @@ sphinx:
     plotly_assets: _ext
     print_edition: _ext
     bibstyle: _ext
+    book_pages: _ext
   config:
     bibtex_reference_style: author_year
     bibtex_default_style: cbers
@@ -67,6 +68,7 @@ sphinx:
     nb_ipywidgets_js: {}
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
+    nb_render_markdown_format: myst
     math_numfig: true
     numfig: true
     # The interactive figures (cbers_srp.interactive) carry plotly's own mime type for

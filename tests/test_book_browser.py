@@ -9,12 +9,16 @@ Every HTML page of the built book is opened from ``file://`` in Debian's Chromiu
 - typeset every equation: once ``MathJax.startup.promise`` has resolved, every
   Sphinx ``.math`` element holds an ``mjx-container`` and there is no ``mjx-merror``;
 - show every image (``img.complete && img.naturalWidth > 0``);
-- show no error output and no Python traceback.
+- show no error output and no Python traceback;
+- clip no display equation (a wide one must start inside its box and scroll) and show no
+  table wider than the page (at the 1280 px window);
+- log no JavaScript error at all.
 
-The book used is ``$CBERS_SRP_BOOK_HTML`` if set, else ``book/_build/html``, built
-first with ``make book`` when it is missing or older than a notebook or a file under
-``book/`` or ``src/``.  A screenshot of the front page goes to
-``book/_build/screenshots/index.png``.
+The book used is ``$CBERS_SRP_BOOK_HTML`` if set, else ``book/_build/html``, which
+``make book`` brings up to date first (it builds nothing when the book in place was built
+from the current inputs).  A screenshot of the front page goes to
+``book/_build/screenshots/index.png``.  The checks that need no layout (NaN, tables,
+captions, stray numbers) are ``book/_ext/page_checks.py``'s (tests/test_book_text.py).
 """
 
 from __future__ import annotations
@@ -22,73 +26,28 @@ from __future__ import annotations
 import os
 import re
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from browser import BrowserError, Chromium, find_chromium, is_remote
+from browser import READY_FUNCTION_JS, BrowserError, Chromium, find_chromium, is_remote
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "book" / "_ext"))
+import page_checks  # noqa: E402  (the pages the build checks are the pages opened here)
+
 DEFAULT_HTML = ROOT / "book" / "_build" / "html"
-SKIP_PAGES = {"genindex.html", "search.html"}
 BUILD_TIMEOUT_S = 3600
 PAGE_TIMEOUT_S = 20.0  # a page that needs longer than this to load or typeset is broken
-# Jupyter Book 1.0.x puts sphinx-thebe's inline settings (`const THEBE_JS_URL = ...`)
-# into every page twice; the second copy throws, which changes nothing a reader sees
-# (thebe is off, and the first copy has already set the same values).
-KNOWN_HARMLESS_JS_ERRORS = ("Identifier 'THEBE_JS_URL' has already been declared",)
 REDIRECT = re.compile(r'^\s*<meta http-equiv="Refresh" content="0; url=([^"]+)"\s*/?>\s*$', re.I)
 
-# One script per page: wait for MathJax (if the page has math), then for the images,
-# then report what a reader would see as broken.
-PAGE_CHECK_JS = r"""
+# One script per page: wait for MathJax (if the page has math), then for the images
+# (browser.READY_FUNCTION_JS), then report what a reader would see as broken.
+PAGE_CHECK_JS = READY_FUNCTION_JS + r"""
 (async () => {
-  const deadline = Date.now() + %(timeout_ms)d;
-  const sleep = ms => new Promise(r => setTimeout(r, ms));
-  const out = {problems: [], nmath: 0, nimages: 0};
-  const maths = () => document.querySelectorAll('.math');
-  const mjScript = document.querySelector('script[src*="mathjax"]');
-  if (maths().length || mjScript) {
-    while (!(window.MathJax && MathJax.startup && MathJax.startup.promise)) {
-      if (Date.now() > deadline) {
-        out.problems.push(mjScript ? 'MathJax did not start (is ' + mjScript.src + ' there?)'
-                                   : 'the page has math but does not load MathJax');
-        break;
-      }
-      await sleep(25);
-    }
-    if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
-      const timedOut = await Promise.race([
-        MathJax.startup.promise.then(() => false, e => { out.problems.push('MathJax failed: ' + e); return false; }),
-        sleep(Math.max(0, deadline - Date.now())).then(() => true)]);
-      if (timedOut) out.problems.push('MathJax did not finish typesetting in time');
-    }
-  }
-  const els = [...maths()];
-  out.nmath = els.length;
-  for (const el of els) {
-    if (!el.querySelector('mjx-container'))
-      out.problems.push('equation not typeset: ' + el.textContent.trim().slice(0, 120));
-  }
-  for (const err of document.querySelectorAll('mjx-merror'))
-    out.problems.push('MathJax error: ' + (err.getAttribute('data-mjx-error') || err.textContent).slice(0, 200));
-  // MathJax's noundefined package shows an unknown macro as red text, not as an error.
-  for (const el of document.querySelectorAll('mjx-container mjx-mtext[style*="color: red"]')) {
-    const tex = el.closest('.math') ? el.closest('.math').textContent : '';
-    const math = [...(MathJax.startup.document.math || [])].find(m => m.typesetRoot && m.typesetRoot.contains(el));
-    out.problems.push('undefined TeX macro shown in red: ' + (math ? math.math : el.textContent).slice(0, 120));
-  }
-
-  for (const img of document.images) if (img.loading === 'lazy') img.loading = 'eager';
-  while ([...document.images].some(i => !i.complete) && Date.now() < deadline) await sleep(25);
-  out.nimages = document.images.length;
-  for (const img of document.images) {
-    if (!(img.complete && img.naturalWidth > 0))
-      out.problems.push('image not shown: ' + (img.getAttribute('src') || img.outerHTML).slice(0, 200)
-                        + (img.complete ? '' : ' (still loading)'));
-  }
-
+  const out = await cbersReady(Date.now() + %(timeout_ms)d);
   for (const el of document.querySelectorAll('.output.error, .output.traceback'))
     out.problems.push('error output shown: ' + el.innerText.trim().slice(0, 300));
   const outputs = [...document.querySelectorAll('.cell_output, div.output')];
@@ -96,6 +55,32 @@ PAGE_CHECK_JS = r"""
     if (outputs.some(o => o !== el && o.contains(el))) continue;  // counted with its parent
     if (el.innerText.includes('Traceback'))
       out.problems.push('traceback in a cell output: ' + el.innerText.trim().slice(0, 300));
+  }
+  // What a layout can hide: a display equation pushed out of its box, a table cut off.
+  const article = document.querySelector('article') || document.body;
+  const abox = article.getBoundingClientRect();
+  const scrolls = el => {
+    for (let e = el; e && e !== document.body; e = e.parentElement) {
+      const s = getComputedStyle(e);
+      if ((s.overflowX === 'auto' || s.overflowX === 'scroll') && e.scrollWidth > e.clientWidth + 1) return true;
+    }
+    return false;
+  };
+  for (const c of article.querySelectorAll('mjx-container[display="true"]')) {
+    const box = c.parentElement.getBoundingClientRect(), r = c.getBoundingClientRect();
+    const math = [...(MathJax.startup.document.math || [])].find(m => m.typesetRoot === c);
+    const tex = (math ? math.math : c.textContent).trim().slice(0, 100);
+    if (r.left < box.left - 1)
+      out.problems.push('display math clipped on the left (' + Math.round(box.left - r.left) + ' px): ' + tex);
+    else if (r.right > box.right + 1 && !scrolls(c))
+      out.problems.push('display math clipped on the right, and its box does not scroll: ' + tex);
+  }
+  // A table must fit the page: one that only fits by scrolling hides columns from a reader.
+  for (const t of article.querySelectorAll('table')) {
+    const r = t.getBoundingClientRect(), box = t.parentElement.getBoundingClientRect();
+    if (r.left < abox.left - 1 || r.right > abox.right + 1 || r.right > box.right + 1)
+      out.problems.push('a table is wider than the page (' + Math.round(r.width) + ' px): '
+                        + t.innerText.trim().slice(0, 100));
   }
   if (document.body.innerText.includes('Traceback (most recent call last)'))
     out.problems.push("the page shows 'Traceback (most recent call last)'");
@@ -107,65 +92,47 @@ PAGE_CHECK_JS = r"""
 """
 
 
-def _newest_source_mtime() -> tuple[float, Path | None]:
-    newest, which = 0.0, None
-    candidates = list((ROOT / "notebooks").glob("*.ipynb"))
-    for top in (ROOT / "book", ROOT / "src"):
-        candidates += [p for p in top.rglob("*") if p.is_file()]
-    for p in candidates:
-        rel = p.relative_to(ROOT).parts
-        if "_build" in rel or "__pycache__" in rel or any(part.endswith(".egg-info") for part in rel):
-            continue
-        m = p.stat().st_mtime
-        if m > newest:
-            newest, which = m, p
-    return newest, which
-
-
-def make_if_stale(target: str, product: Path, *also: Path) -> None:
-    """Run ``make target`` if ``product`` (or one of ``also``) is missing or older than a
-    notebook or a file under ``book/`` or ``src/``; a failed or silent build fails the test."""
-    newest, which = _newest_source_mtime()
-    made = (product,) + also
-    if all(p.is_file() and p.stat().st_mtime > newest for p in made):
-        return
-    missing = [p for p in made if not p.is_file()]
-    reason = f"{missing[0].relative_to(ROOT)} is missing" if missing else f"{which.relative_to(ROOT)} is newer"
-    print(f"\nbuilding first ({reason}): make {target}", flush=True)
+def make_current(target: str) -> None:
+    """Run ``make target`` (``book`` or ``pdf``) for the default book, whatever TLE, SAT,
+    NORAD or FAST the caller's environment holds; it builds nothing when what is in place
+    was built from the current inputs (book/build.py, book/pdf.py).  A failed build fails
+    the test."""
+    print(f"\nbringing the {target} up to date: make {target}", flush=True)
     t0 = time.monotonic()
     try:
-        proc = subprocess.run(["make", target], cwd=ROOT, stdin=subprocess.DEVNULL,
-                              capture_output=True, text=True, timeout=BUILD_TIMEOUT_S)
+        proc = subprocess.run(["make", target, "TLE=", "SAT=", "NORAD=", "FAST="], cwd=ROOT,
+                              stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                              timeout=BUILD_TIMEOUT_S)
     except subprocess.TimeoutExpired:
         pytest.fail(f"make {target} did not finish within {BUILD_TIMEOUT_S} s")
     if proc.returncode != 0:
         tail = "\n".join((proc.stdout + proc.stderr).splitlines()[-40:])
         pytest.fail(f"make {target} failed (exit {proc.returncode}); its last lines:\n{tail}")
     print(f"make {target} took {time.monotonic() - t0:.0f} s", flush=True)
-    assert product.is_file(), f"make {target} succeeded but wrote no {product.relative_to(ROOT)}"
+
+
+def current_book() -> Path:
+    """``book/_build/html``, after ``make book`` has brought it up to date (``make book`` builds
+    nothing when the book in place was built from the current inputs; book/build.py)."""
+    html = DEFAULT_HTML
+    make_current("book")
+    assert (html / "index.html").is_file(), "make book succeeded but wrote no book/_build/html/index.html"
+    return html
 
 
 @pytest.fixture(scope="module")
 def book_html() -> Path:
-    """The built book's HTML folder, rebuilt with ``make book`` if it is missing or stale."""
+    """The built book's HTML folder: ``$CBERS_SRP_BOOK_HTML``, or the current default book."""
     env_dir = os.environ.get("CBERS_SRP_BOOK_HTML")
     if env_dir:
         html = Path(env_dir)
         assert (html / "index.html").is_file(), f"CBERS_SRP_BOOK_HTML={env_dir} holds no index.html"
         return html
-    html = DEFAULT_HTML
-    make_if_stale("book", html / "index.html")
-    return html
+    return current_book()
 
 
 def _pages(html: Path) -> list[Path]:
-    pages = []
-    for p in sorted(html.rglob("*.html")):
-        rel = p.relative_to(html)
-        if rel.parts[0] in ("_static", "_sources", "_images") or str(rel) in SKIP_PAGES:
-            continue
-        pages.append(p)
-    return pages
+    return page_checks.content_pages(html)
 
 
 def _redirect_target(page: Path) -> Path | None:
@@ -190,9 +157,8 @@ def chromium():
         browser.close()
 
 
-def test_every_page_renders_offline(book_html, chromium):
-    """Every page, opened as a reader opens it, typesets its math, shows its images,
-    shows no error, loads all its local files and asks for nothing outside the machine."""
+def browser_problems(book_html: Path, chromium) -> dict[str, list[str]]:
+    """{page: problems} of every page of the book in ``book_html``, opened in ``chromium``."""
     pages = _pages(book_html)
     assert len(pages) >= 2, f"{book_html} holds only {len(pages)} pages"
     problems: dict[str, list[str]] = {}
@@ -228,16 +194,25 @@ def test_every_page_renders_offline(book_html, chromium):
                 continue  # cancelled by the page itself, e.g. on navigation
             found.append(f"could not load {fail['url']}: {fail['error']} {fail['blocked']}".strip())
         for exc_text in chromium.exceptions:
-            if any(known in exc_text for known in KNOWN_HARMLESS_JS_ERRORS):
-                continue
             found.append(f"JavaScript error: {exc_text[:300]}")
         if found:
             problems[rel] = found
     slowest = max(timings, default=(0.0, "-"))
     print(f"\nchecked {checked} pages in Chromium ({equations} equations, {images} images), "
           f"slowest {slowest[1]} ({slowest[0]:.1f} s)")
+    return problems
+
+
+def assert_no_browser_problems(book_html: Path, chromium) -> None:
+    problems = browser_problems(book_html, chromium)
     report = "\n".join(f"{page}:\n  - " + "\n  - ".join(items) for page, items in problems.items())
     assert not problems, f"{len(problems)} of the book's pages are broken as a reader sees them:\n{report}"
+
+
+def test_every_page_renders_offline(book_html, chromium):
+    """Every page, opened as a reader opens it, typesets its math, shows its images,
+    shows no error, loads all its local files and asks for nothing outside the machine."""
+    assert_no_browser_problems(book_html, chromium)
 
 
 def test_front_page_screenshot(book_html, chromium):
@@ -401,8 +376,7 @@ def test_interactive_figures_draw_and_their_sliders_move_them(book_html, chromiu
                 problems.append(f"{where}: the slider moved to step {after['active']} but the figure "
                                 "did not change")
         for exc_text in chromium.exceptions:
-            if not any(known in exc_text for known in KNOWN_HARMLESS_JS_ERRORS):
-                problems.append(f"{rel}: JavaScript error: {exc_text[:300]}")
+            problems.append(f"{rel}: JavaScript error: {exc_text[:300]}")
     print(f"\nchecked {n_figures} interactive figures on {len(pages)} pages")
     assert n_figures >= 3, f"expected the three interactive figures, found {n_figures}"
     assert not problems, "interactive figures broken:\n  - " + "\n  - ".join(problems)
