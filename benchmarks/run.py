@@ -23,6 +23,9 @@ whole span (the anchor of issue 5).  Every other time is given over A:
 5. ``kepler.solve_kepler`` on 1e6 random (M, e): mean iterations <= 3 for e < 0.1, max <= 6;
 6. a plain per-epoch Python loop doing (1)'s work (``benchmarks/plain_loop.py``) on one
    orbit: (1) >= 100 x faster per epoch, equal to 1e-12;
+1''. (1) on one core (a child under ``taskset -c 0``, the affinity the workers read): the
+   default workers and two workers forced, each over one worker there: target <= 1.0 x
+   (within the noise of two runs of one code path);
 7. the peak memory of (1) over the year in a fresh interpreter, one worker (tracemalloc,
    the rise of the peak RSS) and the default workers (the peak of the proportional set
    size summed over the process and its workers): <= 2 x the table;
@@ -64,7 +67,8 @@ CHAPTER5_STEP_S = 120.0
 DAY_S = 86400.0
 
 TARGETS = {"srp": 1.0, "srp_1": 2.0, "kepler": 0.5, "env": 5.0, "error": 0.005,
-           "chapter5_s": 3.0, "memory": 2.0, "book_s": 45.0, "loop": 100.0}
+           "chapter5_s": 3.0, "memory": 2.0, "book_s": 45.0, "loop": 100.0, "one_core": 1.0}
+ONE_CORE_NOISE = 0.05  # two runs of one code path differ by this much on a shared core
 
 
 def _setup(days=None):
@@ -83,13 +87,29 @@ def _cpu():
     return time.process_time() + ch.ru_utime + ch.ru_stime
 
 
+def _busy_s():
+    """CPU seconds the whole machine has spent busy (not idle, not waiting), /proc/stat."""
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+    except OSError:
+        return float("nan")
+    return (sum(v[:8]) - v[3] - v[4]) / os.sysconf("SC_CLK_TCK")
+
+
 def _timed(fn, keep=False):
+    """One run: wall and CPU time (this process and its reaped children), the 1-minute load
+    average before it, and ``others``: the share of the machine's cores that other
+    processes kept busy meanwhile (the machine's busy time less this run's CPU time)."""
     gc.collect()
     load = os.getloadavg()[0]
-    w0, c0 = time.perf_counter(), _cpu()
+    b0, w0, c0 = _busy_s(), time.perf_counter(), _cpu()
     out = fn()
-    w1, c1 = time.perf_counter(), _cpu()
-    return {"wall": w1 - w0, "cpu": c1 - c0, "load": load, "out": out if keep else None}
+    w1, c1, b1 = time.perf_counter(), _cpu(), _busy_s()
+    # Clock ticks (10 ms) make it coarse for runs of a few ticks: clipped to [0, 1].
+    others = min(1.0, max(0.0, (b1 - b0) - (c1 - c0)) / ((w1 - w0) * (os.cpu_count() or 1)))
+    return {"wall": w1 - w0, "cpu": c1 - c0, "load": load, "others": others,
+            "out": out if keep else None}
 
 
 # --- the anchor -------------------------------------------------------------------------
@@ -170,6 +190,79 @@ def env_errors(fast, full):
         out[m.name] = float(np.abs(fast[cols].to_numpy() - full[cols].to_numpy()).max() / peak)
     for c in ("albedo_reflected_N_norm_Nm", "albedo_ir_N_norm_Nm", "density_kg_m3", "B_norm_nT"):
         out[c] = float(np.abs(fast[c] - full[c]).max() / full[c].abs().max())
+    return out
+
+
+# --- figure 1'': one core ---------------------------------------------------------------
+
+def one_core_cases(tle, t, chunk):
+    from cbers_srp.srp import torque_history
+
+    return {
+        "anchor": lambda: fair_anchor(tle, t, chunk),
+        "srp_1": lambda: torque_history(tle, t, chunk_size=chunk, workers=1),
+        "srp_default": lambda: torque_history(tle, t, chunk_size=chunk),
+        "srp_2": lambda: torque_history(tle, t, chunk_size=chunk, workers=2),
+    }
+
+
+def one_core_child(chunk, days, repeats):
+    """Run in a child pinned to one core: (1) with one, the default and two workers and the
+    anchor, interleaved; print the runs as JSON."""
+    from cbers_srp.srp import torque_history
+    from cbers_srp.workers import usable_cores
+
+    tle, _, t = _setup(days)
+    torque_history(tle, t[:1000])  # imports and first-call caches outside the timings
+    runs = interleaved(one_core_cases(tle, t, chunk), repeats)
+    for rs in runs.values():
+        for r in rs:
+            r.pop("out")
+    print(json.dumps({"cores": usable_cores(), "runs": runs}), flush=True)
+
+
+def bench_one_core(chunk, days, repeats):
+    """Figure 1'': the child of :func:`one_core_child` under ``taskset -c 0`` (or, without
+    taskset, with its affinity set to core 0 before exec)."""
+    import shutil
+
+    me = [sys.executable, str(Path(__file__).resolve()), "--one-core-child",
+          "--chunk-size", str(chunk), "--repeats", str(repeats)]
+    me += ["--days", str(days)] if days else []
+    if shutil.which("taskset"):
+        res = subprocess.run(["taskset", "-c", "0", *me], capture_output=True, text=True,
+                             cwd=ROOT, check=True)
+        how = "taskset -c 0"
+    else:
+        res = subprocess.run(me, capture_output=True, text=True, cwd=ROOT, check=True,
+                             preexec_fn=lambda: os.sched_setaffinity(0, {0}))
+        how = "sched_setaffinity(0, {0})"
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    out["how"] = how
+    return out
+
+
+TEST_DAYS = (0.5, 182.5)  # the days tests/test_coarse.py checks (from the epoch, one day each)
+
+
+def error_by_day(fast, full):
+    """For each interpolated torque: its error / peak over the span, the day (from the
+    epoch) of the worst epoch, and the worst over each of ``TEST_DAYS``: whether the test's
+    two days stand for the year."""
+    from cbers_srp.torque_models import torque_models
+
+    out = {}
+    for m in torque_models(environmental=True):
+        if m.slow_inputs is None:
+            continue
+        cols = [m.column(f"N{a}_Nm") for a in "xyz"]
+        peak = float(full[m.column("N_norm_Nm")].max())
+        err = np.abs(fast[cols].to_numpy() - full[cols].to_numpy()).max(axis=1) / peak
+        worst = int(np.argmax(err))
+        days = {d: float(err[int(d * DAY_S / STEP_S):int((d + 1) * DAY_S / STEP_S)].max(initial=0.0))
+                for d in TEST_DAYS}
+        out[m.name] = {"year": float(err[worst]), "worst_day": worst * STEP_S / DAY_S,
+                       "test_days": days}
     return out
 
 
@@ -328,23 +421,29 @@ def bench_memory(chunk_size, days):
 
 # --- figure 8: the book ------------------------------------------------------------------
 
-def bench_book():
-    import tempfile
-
-    log = Path(tempfile.gettempdir()) / "cbers-srp-bench-make-book.log"
+def _book_once(log):
     with open(log, "w") as f:
         # A warm environment (.venv built) but no built book: Sphinx would otherwise rebuild
         # only the pages that changed, and execute no notebook at all.
         subprocess.call(["make", "clean"], cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
         f.flush()
-        load = os.getloadavg()[0]
-        w0 = time.perf_counter()
-        rc = subprocess.call(["make", "book"], cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
-        seconds = time.perf_counter() - w0
-    pages = re.findall(r"(\S+\.(?:ipynb|md)): Executed notebook in ([0-9.]+) seconds",
-                       log.read_text())
-    return {"seconds": seconds, "rc": rc, "log": str(log), "load": load,
-            "pages": [(os.path.relpath(p, ROOT), float(s)) for p, s in pages]}
+        run = _timed(lambda: subprocess.call(["make", "book"], cwd=ROOT, stdout=f,
+                                             stderr=subprocess.STDOUT), keep=True)
+    run["rc"] = run.pop("out")
+    run["pages"] = [(os.path.relpath(p, ROOT), float(s)) for p, s in re.findall(
+        r"(\S+\.(?:ipynb|md)): Executed notebook in ([0-9.]+) seconds", log.read_text())]
+    return run
+
+
+def bench_book(repeats):
+    """Figure 8: ``make clean`` then ``make book``, ``repeats`` times; the best run's pages."""
+    import tempfile
+
+    log = Path(tempfile.gettempdir()) / "cbers-srp-bench-make-book.log"
+    runs = [_book_once(log) for _ in range(repeats)]
+    fastest = min(runs, key=lambda r: r["wall"])
+    return {"runs": runs, "seconds": fastest["wall"], "rc": max(r["rc"] for r in runs),
+            "log": str(log), "pages": fastest["pages"]}
 
 
 # --- the report ---------------------------------------------------------------------------
@@ -369,6 +468,34 @@ def _machine():
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "(unset)"),
         "load average at start": "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg()),
     }
+
+
+def _loads(runs):
+    """The range of the 1-minute load average before the runs, and the largest share of the
+    cores that other processes used during one."""
+    loads = [r["load"] for r in runs]
+    return (f"{min(loads):.2f}-{max(loads):.2f}, others "
+            f"{100 * max(r['others'] for r in runs):.0f} %")
+
+
+LOADED = 0.10  # other processes busy on more than this share of the cores during a run
+
+
+def load_sentence(groups):
+    runs = [r for g in groups for rs in g.values() for r in rs]
+    loads = [r["load"] for r in runs]
+    others = [r["others"] for r in runs]
+    busy = sum(x > LOADED for x in others)
+    head = (f"The 1-minute load average before the timed runs ranged {min(loads):.2f}-"
+            f"{max(loads):.2f} (the bench's own runs count in it). Other processes kept "
+            f"{100 * min(others):.0f}-{100 * max(others):.0f} % of the cores busy during "
+            f"them (median {100 * float(np.median(others)):.0f} %; /proc/stat's busy time less "
+            f"the run's own CPU time); {busy} of {len(runs)} runs had more than "
+            f"{100 * LOADED:.0f} %.")
+    if busy > len(runs) // 4:
+        return head + (" **The machine was loaded: other work shared its cores during these "
+                       "runs, so the figures are noisy (the two-worker ones most).**")
+    return head
 
 
 def _verdict(ok):
@@ -396,14 +523,32 @@ def _ratio(runs, anchor, key="wall"):
     return best(runs, key) / best(anchor, key), median(runs, key) / median(anchor, key)
 
 
-def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n):
+def one_core_rows(one):
+    """Figure 1'': each case on one core over one worker there, and the anchor there."""
+    runs, a1 = one["runs"], one["runs"]["srp_1"]
+    rows = [("1''. on one core: fair anchor / 1 worker there",
+             f"{best(runs['anchor']) / best(a1):.2f} x (anchor best {best(runs['anchor']):.3f} s, "
+             f"1 worker best {best(a1):.3f} s; {one['how']}, usable cores {one['cores']})",
+             "-", "-")]
+    target = TARGETS["one_core"]
+    for name, label in (("srp_default", "default workers"), ("srp_2", "2 workers forced")):
+        rb, rm = _ratio(runs[name], a1)
+        rows.append((f"1''. SRP history, one core, {label} / 1 worker",
+                     f"{rb:.2f} x (median {rm:.2f} x; best {best(runs[name]):.3f} s)",
+                     f"<= {target} x (+{100 * ONE_CORE_NOISE:.0f} % noise)",
+                     _verdict(rb <= target + ONE_CORE_NOISE)))
+    return rows
+
+
+def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n, one=None):
     a, a30 = year["anchor"], month["anchor"]
     rows = []
 
     def add(name, runs, anchor, target, key="wall"):
         rb, rm = _ratio(runs, anchor, key)
         ok = "-" if target is None else _verdict(rb <= target)
-        rows.append((name, f"{rb:.2f} x (median {rm:.2f} x; best {best(runs):.3f} s)",
+        rows.append((name, f"{rb:.2f} x (median {rm:.2f} x; best {best(runs):.3f} s; "
+                     f"load {_loads(runs + anchor)})",
                      "-" if target is None else f"<= {target} x A", ok))
 
     rows.append(("A. fair anchor, year", f"{best(a):.3f} s ({best(a) / n * 1e9:.0f} ns/epoch; "
@@ -414,6 +559,8 @@ def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n):
     add("1. SRP history, year, default workers / A", year["srp"], a, TARGETS["srp"])
     add("1'. SRP history, 30 days, 1 worker / A", month["srp_1"], a30, TARGETS["srp_1"])
     add("1'. SRP history, year, 1 worker / A", year["srp_1"], a, TARGETS["srp_1"])
+    if one is not None:
+        rows += one_core_rows(one)
     add("2. KeplerOrbit.propagate / A", year["kepler"], a, TARGETS["kepler"])
     add("3. every torque, year, default workers / A", year["env"], a, TARGETS["env"])
     worst = max(errors[k] for k in ("srp", "albedo", "gravity_gradient", "aero", "magnetic"))
@@ -443,7 +590,9 @@ def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n):
     if book is None:
         rows.append(("8. make book (clean)", "skipped (--skip-book)", "<= 45 s", "-"))
     else:
-        rows.append(("8. make book (clean)", f"{book['seconds']:.1f} s (load {book['load']:.2f})"
+        rows.append(("8. make book (clean)", f"best {book['seconds']:.1f} s (median "
+                     f"{median(book['runs']):.1f} s of {len(book['runs'])}; load "
+                     f"{_loads(book['runs'])})"
                      + ("" if book["rc"] == 0 else f", exit {book['rc']}"), "<= 45 s",
                      _verdict(book["rc"] == 0 and book["seconds"] <= TARGETS["book_s"])))
     return rows
@@ -462,11 +611,12 @@ def profile_lines(profile, n):
 
 
 def raw_lines(groups):
-    lines = ["| span | case | wall s, each run (load) | CPU s, all processes, each run | spread |",
-             "|---|---|---|---|---|"]
+    lines = ["| span | case | wall s, each run (load; others' share of the cores) | "
+             "CPU s, all processes, each run | spread |", "|---|---|---|---|---|"]
     for span, runs in groups:
         for name, rs in runs.items():
-            walls = ", ".join(f"{r['wall']:.3f} ({r['load']:.2f})" for r in rs)
+            walls = ", ".join(f"{r['wall']:.3f} ({r['load']:.2f}; {100 * r['others']:.0f} %)"
+                              for r in rs)
             cpus = ", ".join(f"{r['cpu']:.3f}" for r in rs)
             lines.append(f"| {span} | {name} | {walls} | {cpus} | "
                          f"{max(r['wall'] for r in rs) / best(rs):.2f} x |")
@@ -478,12 +628,15 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-book", action="store_true", help="leave out figure 8 (make book)")
     ap.add_argument("--repeats", type=int, default=5,
                     help="interleaved repeats over the year (30 days: twice as many; default 5)")
+    ap.add_argument("--book-repeats", type=int, default=2,
+                    help="clean make book runs for figure 8 (default 2)")
     ap.add_argument("--chunk-size", type=int, default=None,
                     help="the pipeline's chunk_size (default: srp.DEFAULT_CHUNK_SIZE)")
     ap.add_argument("--days", type=float, default=None,
                     help="a shorter 'year' for a quick look (default 365 days)")
     ap.add_argument("--output", default=str(HERE / "results.md"), help="the Markdown report")
     ap.add_argument("--memory-child", choices=("tracemalloc", "rss", "pss"), help=argparse.SUPPRESS)
+    ap.add_argument("--one-core-child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
     from cbers_srp.environment import environment_torques
@@ -493,6 +646,9 @@ def main(argv=None) -> int:
     chunk = args.chunk_size or DEFAULT_CHUNK_SIZE
     if args.memory_child:
         memory_child(args.memory_child, chunk, args.days)
+        return 0
+    if args.one_core_child:
+        one_core_child(chunk, args.days, args.repeats)
         return 0
     machine = _machine()
     tle, sc, t = _setup(args.days)
@@ -508,9 +664,14 @@ def main(argv=None) -> int:
     print("  30 days: anchor, SRP history ...", flush=True)
     cases = year_cases(tle, t30, chunk, [])
     month = interleaved({k: cases[k] for k in ("anchor", "srp", "srp_1")}, 2 * args.repeats)
+    print("  one core (taskset -c 0): SRP history, 1, default and 2 workers ...", flush=True)
+    one = bench_one_core(chunk, args.days, args.repeats)
     print("  every torque at every epoch, for the errors ...", flush=True)
     full = _timed(lambda: environment_torques(tle, t, env_step_s=0), keep=True)
-    errors = env_errors(fast, full.pop("out"))
+    full_table = full.pop("out")
+    errors = env_errors(fast, full_table)
+    errors_by_day = error_by_day(fast, full_table)
+    del full_table
     del fast
     gc.collect()
     print("  chapter 05's year ...", flush=True)
@@ -524,21 +685,37 @@ def main(argv=None) -> int:
     book = None
     if not args.skip_book:
         print("  make book ...", flush=True)
-        book = bench_book()
+        book = bench_book(args.book_repeats)
     machine["load average at end"] = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    rows = figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n)
+    rows = figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n, one)
     table = _table(("figure", "measured", "target", "result"), rows)
     print()
     print(table)
     profile = profiles[int(np.argmin([r["wall"] for r in year["srp_1"]]))]
-    write_report(args, machine, n, chunk, table, profile, year, month, ch5, errors, full, mem,
-                 book, pl, ks, (ALBEDO_STEP_S, FIELD_STEP_S, DENSITY_STEP_S))
+    write_report(args, machine, n, chunk, table, profile, (year, month, one["runs"]), ch5,
+                 (errors, errors_by_day), full, mem, book, pl, ks,
+                 (ALBEDO_STEP_S, FIELD_STEP_S, DENSITY_STEP_S))
     print(f"\nwritten: {os.path.relpath(args.output, ROOT)}")
     return 0
 
 
-def write_report(args, machine, n, chunk, table, profile, year, month, ch5, errors, full, mem,
+def madvise_sentence(year):
+    """Whether this run's A' / A supports ``orbit.fresh_empty``'s madvise(MADV_NOHUGEPAGE)."""
+    rb, rm = _ratio(year["anchor_numpy"], year["anchor"])
+    cpu_b, _ = _ratio(year["anchor_numpy"], year["anchor"], "cpu")
+    head = (f"Here A' / A is {rb:.2f} x best, {rm:.2f} x median ({cpu_b:.2f} x in CPU time): ")
+    if min(rb, rm) > 1.05:
+        return head + ("the advice (`orbit.fresh_empty`, madvise(MADV_NOHUGEPAGE) on the "
+                       "one-process table) matters on this machine and stays, documented there.")
+    return head + ("no clear gain from the advice on this run; it matters where the kernel "
+                   "must compact memory for huge pages (issue 5's measurements, "
+                   "`orbit.fresh_empty`).")
+
+
+def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, full, mem,
                  book, pl, ks, steps):
+    year, month, one = groups
+    errors, by_day = errors
     md = [
         "# `make bench` results",
         "",
@@ -548,6 +725,8 @@ def write_report(args, machine, n, chunk, table, profile, year, month, ch5, erro
         "order turned each round; each figure is the best run over the anchor's best run",
         "(the median over the median beside it), with the 1-minute load average before",
         "each run in the raw times below.",
+        "",
+        load_sentence(groups),
         "",
         "## Machine",
         "",
@@ -565,10 +744,9 @@ def write_report(args, machine, n, chunk, table, profile, year, month, ch5, erro
         "results written into (N, 3) arrays preallocated as the pipeline preallocates its",
         "table (`orbit.fresh_empty`). A' is the same on numpy's own pages (numpy asks Linux",
         "for transparent huge pages): where the kernel must compact memory to find them the",
-        "first touch costs more system time; A' / A above measures it, and `fresh_empty`",
-        "(the madvise(MADV_NOHUGEPAGE) advice) stays for the one-process table on that",
-        "evidence. With workers the table is in a shared anonymous mapping (shmem pages,",
-        "no huge pages). A'' is issue 5's anchor, `orbit.sgp4_propagate` on the whole span.",
+        "first touch costs more system time. " + madvise_sentence(year),
+        "With workers the table is in a shared anonymous mapping (shmem pages, no huge",
+        "pages). A'' is issue 5's anchor, `orbit.sgp4_propagate` on the whole span.",
         "",
         "The CPU times (raw times) count the workers: this process's and its reaped",
         "children's (`getrusage`).",
@@ -587,8 +765,19 @@ def write_report(args, machine, n, chunk, table, profile, year, month, ch5, erro
         "|---|---|",
         *[f"| {k} | {100 * v:.4f} % |" for k, v in errors.items()],
         "",
+        "Where in the span each torque's worst error falls, and the worst over each of the",
+        "two days `tests/test_coarse.py` checks (days from the epoch; one day each at 10 s):",
+        "",
+        "| torque | worst / peak, span | on day | " + " | ".join(
+            f"worst, test day {d:g}" for d in TEST_DAYS) + " |",
+        "|---|---|---|" + "---|" * len(TEST_DAYS),
+        *[f"| {k} | {100 * v['year']:.4f} % | {v['worst_day']:.1f} | " + " | ".join(
+            f"{100 * v['test_days'][d]:.4f} %" for d in TEST_DAYS) + " |"
+          for k, v in by_day.items()],
+        "",
         f"Chapter 05's year (365 days at {CHAPTER5_STEP_S:g} s, every torque, mean activity), "
-        "each run (load): " + ", ".join(f"{r['wall']:.2f} s ({r['load']:.2f})" for r in ch5) + ".",
+        "each run (load; others' share of the cores): " + ", ".join(
+            f"{r['wall']:.2f} s ({r['load']:.2f}; {100 * r['others']:.0f} %)" for r in ch5) + ".",
         "",
         "## Memory",
         "",
@@ -605,15 +794,19 @@ def write_report(args, machine, n, chunk, table, profile, year, month, ch5, erro
     if book is not None:
         pages = sum(s for _, s in book["pages"])
         md += ["## The book", "",
-               f"`make clean && make book`: {book['seconds']:.1f} s (load {book['load']:.2f} at "
-               f"the start); the pages' execution, from the build's log, {pages:.1f} s of it; "
-               "the rest is Sphinx, the kernels' start and the build's own checks.", "",
+               "`make clean && make book`, each run (1-minute load before it; others' share of "
+               "the cores during it): " + ", ".join(
+                   f"{r['wall']:.1f} s ({r['load']:.2f}; {100 * r['others']:.0f} %)"
+                   for r in book["runs"]) + f". In the fastest the pages' execution, from the "
+               f"build's log, took {pages:.1f} s; the rest is Sphinx, the kernels' start and "
+               "the build's own checks.", "",
                "| page | executed in |", "|---|---|",
                *[f"| {p} | {s:.2f} s |" for p, s in book["pages"]], ""]
     md += ["## Where the time of (1') goes", "",
            "Stage times from `torque_history(..., profile=dict, workers=1)` in its fastest "
            "year run:", "", *profile_lines(profile, n), "",
-           "## Raw times", "", *raw_lines((("year", year), ("30 days", month))), "",
+           "## Raw times", "",
+           *raw_lines((("year", year), ("30 days", month), ("year, one core", one))), "",
            f"Notes: (5) times the solver on {ks['n']:,} pairs, M uniform in [-1000, 1000] rad, "
            "e uniform in [0, 0.99];", f"largest residual |E - e sin E - M| "
            f"{ks['max_residual_rad']:.1e} rad. (6) times `benchmarks/plain_loop.py` on one orbit "

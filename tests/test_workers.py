@@ -31,9 +31,15 @@ pytestmark = pytest.mark.skipif(not workers.can_fork(), reason="workers are fork
 
 
 def _same(a, b):
+    """The same table bit for bit: columns, index, and every column's dtype and values."""
     assert list(a.columns) == list(b.columns)
     assert a.index.equals(b.index)
-    assert np.array_equal(a.to_numpy(), b.to_numpy())  # NaN would fail: there is none
+    for c in a.columns:
+        x, y = a[c].to_numpy(), b[c].to_numpy()
+        assert x.dtype == y.dtype, c
+        assert np.array_equal(x, y), c  # NaN would fail: there is none
+        if x.dtype.kind == "f":  # and the bits: -0.0 against 0.0 too
+            assert np.array_equal(x.view(np.int64), y.view(np.int64)), c
 
 
 def test_worker_count_decides_from_cores_span_and_platform():
