@@ -95,12 +95,24 @@ def _intervals(nodes: np.ndarray, i: np.ndarray) -> np.ndarray:
     return np.repeat(js, counts)
 
 
-def _segment_nodes(t_s: np.ndarray, step_s: float) -> np.ndarray:
-    """The first epoch at or after each ``t_s[0] + k step_s``, and the last epoch."""
-    n = t_s.size
-    grid = t_s[0] + step_s * np.arange(int(float(t_s[-1] - t_s[0]) // step_s) + 1)
-    nodes = np.unique(np.append(np.searchsorted(t_s, grid, side="left"), n - 1))
-    return nodes[nodes < n]
+def _segment_nodes(t_s: np.ndarray, step_s: float, bounds: np.ndarray) -> np.ndarray:
+    """In each segment ``[bounds[j], bounds[j + 1])`` of ``t_s``, the first epoch at or after
+    each ``t_s[a] + k step_s`` (a the segment's first epoch) and the segment's last epoch:
+    all segments at once, increasing (a grid time rounded past the last epoch gives it)."""
+    a, last = bounds[:-1], bounds[1:] - 1
+    counts = (np.floor_divide(t_s[last] - t_s[a], step_s)).astype(np.int64) + 1
+    seg = np.repeat(np.arange(a.size), counts)
+    k = np.arange(seg.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    grid = t_s[a].take(seg) + step_s * k
+    idx = np.minimum(np.searchsorted(t_s, grid, side="left"), last.take(seg))
+    return _unique_ints(np.concatenate([idx, last]))
+
+
+def _unique_ints(x: np.ndarray) -> np.ndarray:
+    """``np.unique`` of integer indices by a sort: numpy 2's hashing ``unique`` takes about
+    0.1 s for a year's million node indices, the sort of these nearly sorted ones a few ms."""
+    x = np.sort(x)
+    return x[np.r_[True, x[1:] != x[:-1]]] if x.size else x
 
 
 def coarse_nodes(t_s: np.ndarray, step_s: float, breaks=()) -> CoarseGrid | None:
@@ -113,18 +125,18 @@ def coarse_nodes(t_s: np.ndarray, step_s: float, breaks=()) -> CoarseGrid | None
     n = t_s.size
     if not step_s or n < 8:
         return None
-    bounds = [0, *(int(b) for b in breaks), n]
-    nodes, lo, hi = [], [], []
-    count = 0
-    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
-        seg = _segment_nodes(t_s[a:b], step_s) + a
-        if seg.size < 4:
-            seg = np.arange(a, b)
-        nodes.append(seg)
-        lo.append(np.full(seg.size, count))
-        hi.append(np.full(seg.size, count + seg.size - 1))
-        count += seg.size
-    grid = CoarseGrid(*(np.concatenate(x) for x in (nodes, lo, hi)))
+    bounds = np.array([0, *(int(b) for b in breaks), n], dtype=np.int64)
+    nodes = _segment_nodes(t_s, float(step_s), bounds)
+    seg = np.searchsorted(bounds, nodes, side="right") - 1      # each node's segment
+    per = np.bincount(seg, minlength=bounds.size - 1)
+    short = np.flatnonzero(per < 4)
+    if short.size:  # a segment too short for four nodes: all its epochs are nodes
+        extra = np.concatenate([np.arange(bounds[j], bounds[j + 1]) for j in short])
+        nodes = _unique_ints(np.concatenate([nodes, extra]))
+        seg = np.searchsorted(bounds, nodes, side="right") - 1
+        per = np.bincount(seg, minlength=bounds.size - 1)
+    first = np.cumsum(per) - per                                # position of each segment's first
+    grid = CoarseGrid(nodes, first.take(seg), (first + per - 1).take(seg))
     if grid.nodes.size < 4 or 4 * grid.nodes.size > 3 * n:
         return None
     return grid
@@ -227,7 +239,7 @@ class SlowInputs:
         # Every grid's nodes in one geometry: the chunk's own, taken from it, and those beyond
         # its ends (at most two at each end per grid) in one more geometry call, the only
         # epochs a run propagates twice.
-        union = np.unique(np.concatenate([idx for idx, _, _ in plans]))
+        union = _unique_ints(np.concatenate([idx for idx, _, _ in plans]))
         inside = (union >= sl.start) & (union < sl.stop)
         parts = [g.take(union[inside] - sl.start)] if inside.any() else []
         if not inside.all():
