@@ -531,12 +531,16 @@ def one_core_rows(one):
              f"1 worker best {best(a1):.3f} s; {one['how']}, usable cores {one['cores']})",
              "-", "-")]
     target = TARGETS["one_core"]
-    for name, label in (("srp_default", "default workers"), ("srp_2", "2 workers forced")):
+    # The target is the default's (what a one-core machine gets); two workers forced onto one
+    # core are shown for the record: two processes taking turns on one core's caches.
+    for name, label, judged in (("srp_default", "default workers", True),
+                                ("srp_2", "2 workers forced (for the record)", False)):
         rb, rm = _ratio(runs[name], a1)
         rows.append((f"1''. SRP history, one core, {label} / 1 worker",
-                     f"{rb:.2f} x (median {rm:.2f} x; best {best(runs[name]):.3f} s)",
-                     f"<= {target} x (+{100 * ONE_CORE_NOISE:.0f} % noise)",
-                     _verdict(rb <= target + ONE_CORE_NOISE)))
+                     f"{rb:.2f} x (median {rm:.2f} x; best {best(runs[name]):.3f} s; load "
+                     f"{_loads(runs[name] + a1)})",
+                     f"<= {target} x (+{100 * ONE_CORE_NOISE:.0f} % noise)" if judged else "-",
+                     _verdict(rb <= target + ONE_CORE_NOISE) if judged else "-"))
     return rows
 
 

@@ -2,7 +2,12 @@
 coarse grid, interpolated to every epoch.  The nodes and the Lagrange weights against their
 definitions (exact at the nodes, exact for cubics), and the torques against the full
 evaluation at every epoch: within 0.5 % of each torque's peak at the default steps, over
-days that sample the year's seasons (``make bench`` measures the whole year)."""
+four days of the year from the Table 6.1 TLE's epoch that stand for it: January and August,
+and the days where ``make bench`` finds the year's worst error, the aerodynamic torque's
+(day 97: 0.28 % of the year's peak, against 0.11 % on the other two) and the albedo's
+(day 283: 0.20 %).  Each day's error is over that day's own peak, so no smaller than its
+share of the year's (``make bench``, benchmarks/results.md, measures the whole year and
+lists where each torque's worst falls)."""
 
 from __future__ import annotations
 
@@ -99,11 +104,12 @@ def _errors(t, **kw):
     return full, fast, out
 
 
-@pytest.mark.parametrize("day", [0.5, 182.5])
+@pytest.mark.parametrize("day", [0.5, 96.5, 182.5, 282.5])
 def test_default_steps_stay_within_half_a_percent_of_each_peak(day):
-    # One day at 10 s (16 orbits) in January and in August, across a UTC midnight (where
-    # NRLMSIS's density jumps): the terminator, the eclipses, the beta angle and the field's
-    # and the air's daily pattern all pass through it.
+    # One day at 10 s (16 orbits) across a UTC midnight (where NRLMSIS's density jumps): in
+    # January and in August, and around the year's worst epochs of the aerodynamic (day 97)
+    # and the albedo torque (day 283) in make bench.  The terminator, the eclipses, the beta
+    # angle and the field's and the air's daily pattern all pass through each.
     t = day * 86400.0 + np.arange(0.0, 86400.0, 10.0)
     full, fast, err = _errors(t)
     assert err["srp"] == 0.0 and err["gravity_gradient"] == 0.0  # not interpolated
