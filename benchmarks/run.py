@@ -573,7 +573,7 @@ def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n, one=None):
                            ("albedo", "aero", "magnetic", "gravity_gradient", "srp")),
                  "<= 0.5 %", _verdict(worst <= TARGETS["error"])))
     rows.append(("4. chapter 05's year (120 s, every torque)",
-                 f"{best(ch5):.2f} s (median {median(ch5):.2f} s)", "< 3 s",
+                 f"{best(ch5):.2f} s (median {median(ch5):.2f} s; load {_loads(ch5)})", "< 3 s",
                  _verdict(best(ch5) < TARGETS["chapter5_s"])))
     rows.append(("5. solve_kepler, 1e6 pairs, 1e-12 rad",
                  f"{ks['ns_per_solve']:.0f} ns/solve; iterations mean {ks['mean_it_low_e']:.2f} "
@@ -703,6 +703,24 @@ def main(argv=None) -> int:
     return 0
 
 
+MULTI = ("srp", "env")  # the cases run with the default workers
+
+
+def cpu_lines(year, month, cores):
+    """The CPU view: each case's best CPU time (its processes together) over the anchor's.
+    Less disturbed by other work than the wall times: what the wall-time ratios of a quiet
+    machine approach, for one worker, and, divided by the cores, for several."""
+    lines = ["| span | case | best CPU s | CPU / A's CPU | CPU / cores / A's CPU |",
+             "|---|---|---|---|---|"]
+    for span, runs in (("year", year), ("30 days", month)):
+        a = best(runs["anchor"], "cpu")
+        for name, rs in runs.items():
+            c = best(rs, "cpu")
+            spread = f"{c / cores / a:.2f} x" if name in MULTI else "- (one process)"
+            lines.append(f"| {span} | {name} | {c:.3f} | {c / a:.2f} x | {spread} |")
+    return lines
+
+
 def madvise_sentence(year):
     """Whether this run's A' / A supports ``orbit.fresh_empty``'s madvise(MADV_NOHUGEPAGE)."""
     rb, rm = _ratio(year["anchor_numpy"], year["anchor"])
@@ -753,7 +771,12 @@ def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, f
         "pages). A'' is issue 5's anchor, `orbit.sgp4_propagate` on the whole span.",
         "",
         "The CPU times (raw times) count the workers: this process's and its reaped",
-        "children's (`getrusage`).",
+        "children's (`getrusage`). Other work on the machine stretches the wall times far more",
+        "than the CPU times; the CPU view below (not a target: a run's CPU time over the",
+        "anchor's, and the same spread over the cores the workers use) shows what the",
+        "wall-time ratios of a quiet machine would approach:",
+        "",
+        *cpu_lines(year, month, machine["usable cores (workers by default)"]),
         "",
         "## Every torque: the coarse grid and its error",
         "",
