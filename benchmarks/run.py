@@ -242,7 +242,7 @@ def bench_one_core(chunk, days, repeats):
     return out
 
 
-TEST_DAYS = (0.5, 182.5)  # the days tests/test_coarse.py checks (from the epoch, one day each)
+TEST_DAYS = (0.5, 96.5, 182.5, 282.5)  # the days tests/test_coarse.py checks (from the epoch, one day each)
 
 
 def error_by_day(fast, full):
