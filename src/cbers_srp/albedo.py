@@ -86,7 +86,7 @@ KNOCKE_PERIOD_DAYS = 365.25
 # (tests/test_albedo.py::test_rings_converge_on_cbers4a_with_knocke_coefficients).
 DEFAULT_N_RINGS = 3
 
-_EPOCH_CHUNK = 8192  # epochs per chunk: (chunk, 37, 8) temporaries of 2.4 MB each
+_EPOCH_CHUNK = 512  # epochs per chunk: the (37, chunk) temporaries (150 kB each) stay in cache
 
 
 class KnockeCoefficients(NamedTuple):
@@ -264,11 +264,11 @@ def earth_radiation_force_N(r_sat_km, r_sun_km, t, spacecraft, body_frame, array
         parts = _chunk(r[sl], rs[sl], a[sl], rn[sl], days[sl], alpha[sl], spacecraft, grid,
                        coef, s0, re)
         for key, (f, tq) in zip((("fa", "ta"), ("fi", "ti")), parts, strict=True):
-            out[key[0]][sl] = f.sum(axis=1)
-            out[key[1]][sl] = tq.sum(axis=1)
+            out[key[0]][sl] = np.add.reduce(f, axis=0).T               # facet after facet
+            out[key[1]][sl] = np.add.reduce(tq, axis=0).T
         if per_facet:
-            ff[sl] = parts[0][0] + parts[1][0]
-            ft[sl] = parts[0][1] + parts[1][1]
+            ff[sl] = (parts[0][0] + parts[1][0]).transpose(2, 0, 1)
+            ft[sl] = (parts[0][1] + parts[1][1]).transpose(2, 0, 1)
     res = [out["fa"] + out["fi"], out["ta"] + out["ti"], out["fa"], out["ta"], out["fi"], out["ti"]]
     res += [ff, ft] if per_facet else []
     if single:
@@ -313,53 +313,159 @@ def _array_angles(array_angle_rad, spacecraft, r, rs, a):
                                         spacecraft.array_zero_normal))
 
 
-def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
-    """((albedo force, torque), (infrared force, torque)) per facet, (T, K, 3) each, for one
-    chunk of epochs (the module docstring's grid and model)."""
+def _rings(grid):
+    """The ring structure of a grid (:func:`ring_grid`): the edges (fractions of eta0,
+    increasing, from 0), each element's ring, whether it is the cap, cos and sin of its
+    azimuth and its azimuth width."""
     eta_in, eta_out, psi, dpsi = grid
-    cap = eta_in == 0.0
-    cpsi, spsi = np.cos(psi), np.sin(psi)
+    edges = np.unique(np.concatenate([eta_in, eta_out]))
+    ring = np.searchsorted(edges, eta_in)
+    return edges, ring, eta_in == 0.0, np.cos(psi), np.sin(psi), dpsi
+
+
+def _ring_geometry(rnc, edges, re):
+    """Per ring (R, T): the element's solid angle over its azimuth width, the cosine and
+    sine of its nadir angle eta (the solid-angle centroid; the cap by the nadir), and the
+    cosine and sine of the central angle lambda = asin((r / R) sin eta) - eta of its ground
+    point, without trigonometry past the edges' cosines."""
     eta0 = np.arcsin(re / rnc)                                        # (T,)
-    c_in = np.cos(eta0[:, None] * eta_in)                             # (T, J)
-    c_out = np.cos(eta0[:, None] * eta_out)
-    omega = dpsi * (c_in - c_out)
-    # Solid-angle centroid in cos(eta); the cap is represented by the nadir.
-    ce = np.where(cap, 1.0, 0.5 * (c_in + c_out))
-    eta = np.arccos(ce)
-    se = np.sin(eta)
-    # Light direction (satellite -> element) in body axes: nadir is +z_b.
-    s_body = np.stack([se * cpsi, se * spsi, ce], axis=-1)            # (T, J, 3)
-    # Ground point: central angle lambda on the side of the azimuth psi.
-    lam = np.arcsin(np.minimum((rnc / re)[:, None] * se, 1.0)) - eta
-    cl, sl = np.cos(lam), np.sin(lam)
+    c_edge = np.cos(edges[:, None] * eta0)                            # (R + 1, T)
+    c_in, c_out = c_edge[:-1], c_edge[1:]
+    dcos = c_in - c_out
+    ce = 0.5 * (c_in + c_out)
+    ce[0] = 1.0                                                       # the cap: the nadir
+    se = np.sqrt(np.maximum(1.0 - ce * ce, 0.0))
+    q = np.minimum(se * (rnc / re), 1.0)                              # sin(lambda + eta)
+    cq = np.sqrt(1.0 - q * q)
+    return dcos, ce, se, cq * ce + q * se, q * ce - cq * se
+
+
+def _dot_rows(a, b, buf):
+    """sum_j a[j] b[j] for (J, T) arrays, T >= 2, row after row for every epoch (T,):
+    the same bits for an epoch whatever the batch it comes in (einsum's vector loops may
+    fuse a multiply-add where its scalar tail does not).  ``buf``: (J, T) scratch."""
+    np.multiply(a, b, out=buf)
+    return np.add.reduce(buf, axis=0)
+
+
+def _dot3(a, b):
+    """Row-wise a . b of (T, 3) arrays, left to right."""
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+
+
+def _chunk(rc, rsc, ac, rnc, days, alpha, spacecraft, grid, coef, s0, re):
+    """((albedo force, torque), (infrared force, torque)) per facet, (K, 3, T) each, for one
+    chunk of epochs (the module docstring's grid and model).  Arrays are (J, T), epochs on
+    the contiguous axis, and every sum over elements runs in element order.  One epoch is
+    computed twice (T >= 2: a sum over the rows of a (J, 1) array would run pairwise)."""
+    if rc.shape[0] == 1:
+        twice = (np.repeat(x, 2, axis=0) for x in (rc, rsc, ac, rnc, days, alpha))
+        return tuple((f[..., :1], tq[..., :1])
+                     for f, tq in _chunk(*twice, spacecraft, grid, coef, s0, re))
+    s, pressures = _elements(rc, rsc, ac, rnc, days, grid, coef, s0, re)
+    normals = spacecraft.facet_normals(alpha)                          # (T, K, 3)
+    t, n_facets = rc.shape[0], normals.shape[1]
+    out = [(np.zeros((n_facets, 3, t)), np.zeros((n_facets, 3, t))) for _ in pressures]
+    w, buf = np.empty_like(s[2]), np.empty_like(s[2])
+    for kf in range(n_facets):
+        lit = _lit(spacecraft, kf, normals[:, kf], s)
+        if lit is None:
+            continue
+        axis = _axis(spacecraft, kf)
+        for (force, torque), p in zip(out, pressures, strict=True):
+            np.multiply(p, lit, out=w)                                 # w = p cos
+            w_lit = _dot_rows(w, lit, buf)
+            # A face whose normal is +-e_a is lit by s_a = +-cos itself: sum w s_a = +-sum w cos.
+            sums = [(w_lit if axis[1] > 0 else -w_lit) if i == axis[0] else _dot_rows(w, s[i], buf)
+                    for i in range(3)]
+            _facet_force(spacecraft, kf, normals[:, kf], sums + [w_lit, np.add.reduce(w, axis=0)],
+                         force[kf], torque[kf])
+    return tuple(out)
+
+
+def _axis(spacecraft, kf) -> tuple[int, float]:
+    """(a, +-1) when facet ``kf`` is fixed with the normal +-e_a, else (-1, 0)."""
+    n = spacecraft.normals[kf]
+    if spacecraft.articulated[kf] or np.count_nonzero(n) != 1:
+        return -1, 0.0
+    a = int(np.flatnonzero(n)[0])
+    return (a, float(n[a])) if abs(float(n[a])) == 1.0 else (-1, 0.0)
+
+
+def _elements(rc, rsc, ac, rnc, days, grid, coef, s0, re):
+    """Each element's light direction in body axes ``(sx, sy, sz)`` and its reflected and
+    emitted pressures (M / pi) Omega / c, Pa: (J, T) arrays."""
+    edges, ring, cap, cpsi, spsi, dpsi = _rings(grid)
+    cpsi, spsi, dpsi = cpsi[:, None], spsi[:, None], dpsi[:, None]
+    dcos, ce_r, se_r, cl_r, sl_r = _ring_geometry(rnc, edges, re)
+    se = se_r[ring]
+    # Light direction (satellite -> element) in body axes: nadir is +z_b, azimuth from x_b.
+    s = (se * cpsi, se * spsi, ce_r[ring])
+    del se
+    # The ground point p = cos(lambda) r_hat + sin(lambda) (cos psi x_b + sin psi y_b):
+    # only its cosine to the Sun and its z (the sine of its latitude) are needed.
     rhat = rc / rnc[:, None]
+    sun_n = np.sqrt(_dot3(rsc, rsc))
+    sun_hat = rsc / sun_n[:, None]
     xb, yb = ac[:, 0], ac[:, 1]
-    horiz = cpsi[None, :, None] * xb[:, None, :] + spsi[None, :, None] * yb[:, None, :]
-    p_hat = cl[..., None] * rhat[:, None, :] + sl[..., None] * horiz   # (T, J, 3)
-    sun_n = np.sqrt(np.einsum("ij,ij->i", rsc, rsc))
-    cos_sun = np.einsum("tjk,tk->tj", p_hat, rsc / sun_n[:, None])
+    cl, sl = cl_r[ring], sl_r[ring]
+
+    def ground(ru, xu, yu, cl, sl):  # p . u from r_hat . u, x_b . u, y_b . u (T,)
+        h = cpsi * xu
+        h += spsi * yu
+        h *= sl
+        h += cl * ru
+        return h
+
+    cos_sun = ground(*(_dot3(e, sun_hat) for e in (rhat, xb, yb)), cl, sl)
+    sin_lat = np.clip(ground(rhat[:, 2], xb[:, 2], yb[:, 2], cl, sl), -1.0, 1.0)
+    del cl, sl
     irr = s0 * (AU_KM / sun_n) ** 2                                   # S at the Earth, W/m^2
-    sin_lat = np.clip(p_hat[..., 2], -1.0, 1.0)
     w = 2.0 * np.pi / KNOCKE_PERIOD_DAYS * days
-    cw, sw = np.cos(w)[:, None], np.sin(w)[:, None]
+    cw, sw = np.cos(w), np.sin(w)
     p2 = 1.5 * sin_lat * sin_lat - 0.5
     alb = coef.a0 + (coef.c0 + coef.c1 * cw + coef.c2 * sw) * sin_lat + coef.a2 * p2
     emi = coef.e0 + (coef.k0 + coef.k1 * cw + coef.k2 * sw) * sin_lat + coef.e2 * p2
     # Pressures (M / pi) Omega / c of each element, Pa: reflected and emitted.
-    k = (irr / (np.pi * C_M_S))[:, None] * omega
-    normals = spacecraft.facet_normals(alpha)                          # (T, K, 3)
-    lit = np.maximum(np.einsum("tji,tki->tjk", s_body, normals), 0.0)  # (T, J, K)
-    return tuple(_facet_forces(p, lit, s_body, normals, spacecraft)
-                 for p in (k * alb * np.maximum(cos_sun, 0.0), k * emi * 0.25))
+    k = irr / (np.pi * C_M_S) * (dcos[ring] * dpsi)
+    return s, (k * alb * np.maximum(cos_sun, 0.0), k * emi * 0.25)
 
 
-def _facet_forces(p, lit, s_body, normals, spacecraft):
-    """plate_force_N summed over the elements of pressure p (T, J): F_k = -A [(1 - Cs)
-    sum_j w s_j + 2 (Cs sum_j w cos + Cd/3 sum_j w) n_k], w = p_j cos_jk (cos > 0); and
-    the torques r_cp x F.  Each (T, K, 3)."""
-    cs, cd = spacecraft.specular, spacecraft.diffuse
-    wgt = p[:, :, None] * lit
-    v = np.einsum("tjk,tji->tki", wgt, s_body)                        # (T, K, 3)
-    q = cs * np.einsum("tjk,tjk->tk", wgt, lit) + (cd / 3.0) * wgt.sum(axis=1)
-    f = -spacecraft.area_m2[:, None] * ((1.0 - cs)[:, None] * v + 2.0 * q[..., None] * normals)
-    return f, np.cross(spacecraft.r_cp_m, f)
+def _lit(spacecraft, kf, normal, s):
+    """cos(incidence) of every element's light on facet ``kf``, 0 where it comes from
+    behind (J, T); None where no element lights it.  A fixed facet's normal is the same at
+    every epoch: its zero components are left out."""
+    fixed = not spacecraft.articulated[kf]
+    lit = None
+    for i in range(3):
+        if fixed:
+            c = float(spacecraft.normals[kf, i])
+            if c == 0.0:
+                continue
+            term = s[i] * c
+        else:
+            term = s[i] * normal[:, i]
+        lit = term if lit is None else np.add(lit, term, out=lit)
+    if lit is None:
+        return None
+    np.maximum(lit, 0.0, out=lit)
+    return lit if lit.any() else None
+
+
+def _facet_force(spacecraft, kf, normal, sums, force, torque):
+    """plate_force_N summed over the elements, for facet ``kf``: with w = p cos, ``sums``
+    are sum_j w s_j (three components), sum_j w cos and sum_j w (T,), and
+    F = -A [(1 - Cs) sum_j w s_j + 2 (Cs sum_j w cos + Cd/3 sum_j w) n]; and r_cp x F.
+    Written into ``force`` and ``torque`` (3, T)."""
+    cs, cd = float(spacecraft.specular[kf]), float(spacecraft.diffuse[kf])
+    area = float(spacecraft.area_m2[kf])
+    q = cs * sums[3] + (cd / 3.0) * sums[4]
+    q *= 2.0
+    for i in range(3):
+        f = np.multiply(sums[i], 1.0 - cs, out=force[i])
+        f += q * normal[:, i]
+        f *= -area
+    r = [float(x) for x in spacecraft.r_cp_m[kf]]
+    for i, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):  # r x F
+        np.multiply(force[b], r[a], out=torque[i])
+        torque[i] -= r[b] * force[a]
