@@ -26,6 +26,7 @@ import pandas as pd
 from . import momentum as mo
 from ._validate import finite_float, shown
 from .constants import DAY_S
+from .geometry import compute_geometry
 from .orbit import PropagationRangeWarning
 from .tle import _as_tle
 from .torque_table import run_torques
@@ -145,9 +146,8 @@ def _nodes_s(elements, t, propagator: str) -> np.ndarray:
     """The ascending-node times in the span ``t`` (s since the epoch), from the geometry's u."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PropagationRangeWarning)
-        _, kept = run_torques(elements, t, ("fk",), propagator=propagator, shadow=None,
-                              keep=("u_rad",))
-    return mo.node_crossings_s(t, kept["u_rad"])
+        geometry = compute_geometry(elements, t, propagator=propagator, shadow=None)
+    return mo.node_crossings_s(t, geometry.u_rad)
 
 
 class SampledOrbits(NamedTuple):
