@@ -430,8 +430,14 @@ def _book_once(log):
         run = _timed(lambda: subprocess.call(["make", "book"], cwd=ROOT, stdout=f,
                                              stderr=subprocess.STDOUT), keep=True)
     run["rc"] = run.pop("out")
+    text = log.read_text()
     run["pages"] = [(os.path.relpath(p, ROOT), float(s)) for p, s in re.findall(
-        r"(\S+\.(?:ipynb|md)): Executed notebook in ([0-9.]+) seconds", log.read_text())]
+        r"(\S+\.(?:ipynb|md)): Executed notebook in ([0-9.]+) seconds", text)]
+    # book/_ext/preexecute.py: the notebooks run several at a time before Sphinx reads them.
+    pre = re.search(r"(\d+) notebooks executed (\d+) at a time in ([0-9.]+) s", text)
+    run["preexecuted"] = None if pre is None else (int(pre[1]), int(pre[2]), float(pre[3]))
+    cached = re.search(r"preexecuted: (\d+) of (\d+) notebooks taken from the cache", text)
+    run["cached"] = None if cached is None else (int(cached[1]), int(cached[2]))
     return run
 
 
@@ -443,7 +449,8 @@ def bench_book(repeats):
     runs = [_book_once(log) for _ in range(repeats)]
     fastest = min(runs, key=lambda r: r["wall"])
     return {"runs": runs, "seconds": fastest["wall"], "rc": max(r["rc"] for r in runs),
-            "log": str(log), "pages": fastest["pages"]}
+            "log": str(log), "pages": fastest["pages"], "preexecuted": fastest["preexecuted"],
+            "cached": fastest["cached"]}
 
 
 # --- the report ---------------------------------------------------------------------------
@@ -820,13 +827,22 @@ def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, f
     ]
     if book is not None:
         pages = sum(s for _, s in book["pages"])
+        pre, cached = book["preexecuted"], book["cached"]
+        if pre is None:
+            how = (f"In the fastest the pages' execution, from the build's log, took {pages:.1f} s, "
+                   "one notebook after another")
+        else:
+            how = (f"In the fastest the {pre[0]} notebooks ran {pre[1]} at a time before Sphinx "
+                   f"read them (`book/_ext/preexecute.py`), in {pre[2]:.1f} s of wall time for "
+                   f"{pages:.1f} s of kernels' time; Sphinx took "
+                   f"{cached[0] if cached else 0} of {cached[1] if cached else '?'} from that "
+                   "run's cache")
         md += ["## The book", "",
                "`make clean && make book`, each run (1-minute load before it; others' share of "
                "the cores during it): " + ", ".join(
                    f"{r['wall']:.1f} s ({r['load']:.2f}; {100 * r['others']:.0f} %)"
-                   for r in book["runs"]) + f". In the fastest the pages' execution, from the "
-               f"build's log, took {pages:.1f} s; the rest is Sphinx, the kernels' start and "
-               "the build's own checks.", "",
+                   for r in book["runs"]) + f". {how}; the rest is Sphinx, the kernels' start "
+               "and the build's own checks.", "",
                "| page | executed in |", "|---|---|",
                *[f"| {p} | {s:.2f} s |" for p, s in book["pages"]], ""]
     md += ["## Where the time of (1') goes", "",

@@ -61,6 +61,7 @@ sphinx:
     print_edition: _ext
     bibstyle: _ext
     book_pages: _ext
+    preexecute: _ext
   config:
     bibtex_reference_style: author_year
     bibtex_default_style: cbers

@@ -27,6 +27,7 @@ removed (it was built from other inputs) and the failed build's pages are kept i
 
 from __future__ import annotations
 
+import contextlib
 import fnmatch
 import hashlib
 import json
@@ -34,10 +35,14 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "book" / "_ext"))
+import preexecute  # noqa: E402  (book/_ext: the notebooks executed before Sphinx reads them)
+
 STAMP = "_build-inputs.json"
 # What the build reads besides the environment: the package, the chapters, the book.
 SOURCE_DIRS = ("src/cbers_srp", "notebooks", "book")
@@ -75,7 +80,8 @@ def build_inputs(root: Path = ROOT, environ=None) -> dict:
     environ = os.environ if environ is None else environ
     env = {}
     for key in sorted(environ):
-        if not key.startswith("CBERS_SRP_") or key in ("CBERS_SRP_BOOK_OUT", "CBERS_SRP_FORCE"):
+        if not key.startswith("CBERS_SRP_") or key in ("CBERS_SRP_BOOK_OUT", "CBERS_SRP_FORCE",
+                                                       preexecute.ENV):
             continue
         value = environ[key].strip()
         if not value:
@@ -121,21 +127,56 @@ def kernel_environment() -> dict:
     # A non-interactive backend (MPLBACKEND=Agg, as tests set it) would make the kernel
     # draw no figure at all: the book's figures need matplotlib's inline backend.
     env.pop("MPLBACKEND", None)
+    # Only jupyter_book() names a cache, one made for its run: never one from outside.
+    env.pop(preexecute.ENV, None)
     if bookconfig.tle_path() is not None:
         # Notebooks run in notebooks/: hand them the path made absolute.
         env["CBERS_SRP_TLE"] = str(bookconfig.tle_path().resolve())
     return env
 
 
+@contextlib.contextmanager
+def _preexecuted(path_output: Path, env: dict):
+    """A new jupyter-cache folder under ``path_output`` holding every notebook of the book,
+    executed as many at a time as there are usable cores (``book/_ext/preexecute.py``), or
+    None on one core (Sphinx's own serial execution is then as fast); removed afterwards."""
+    from cbers_srp.workers import usable_cores
+
+    cores = usable_cores()
+    if cores < 2:
+        yield None
+        return
+    import yaml
+
+    config = yaml.safe_load((ROOT / "book" / "_config.yml").read_text())
+    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
+    pages = preexecute.notebook_pages(ROOT, toc)
+    # Under _build, beside the builder's output: never among the book's sources.
+    (path_output / "_build").mkdir(parents=True, exist_ok=True)
+    folder = Path(tempfile.mkdtemp(prefix=".nb-cache-", dir=path_output / "_build"))
+    try:
+        preexecute.preexecute(pages, folder, workers=min(cores, len(pages)), env=env,
+                              myst_extensions=config["parse"]["myst_enable_extensions"],
+                              timeout=config["execute"]["timeout"], root=ROOT)
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 def jupyter_book(path_output: Path, builder: str = "html") -> int:
     """Run Jupyter Book on the whole book (warnings are errors) with ``builder``, writing
-    ``path_output/_build/<builder>``; its exit status."""
+    ``path_output/_build/<builder>``, the notebooks executed beforehand as many at a time
+    as there are cores (:func:`_preexecuted`); its exit status."""
     cmd = [
         str(Path(sys.executable).parent / "jupyter-book"), "build", ".",
         "--config", "book/_config.yml", "--toc", "book/_toc.yml",
         "--path-output", str(path_output), "--builder", builder, "-W", "-n", "--keep-going",
     ]
-    return subprocess.call(cmd, cwd=ROOT, env=kernel_environment())
+    env = kernel_environment()
+    with _preexecuted(path_output, env) as cache:
+        if cache is not None:
+            env[preexecute.ENV] = str(cache)
+        return subprocess.call(cmd, cwd=ROOT, env=env)
 
 
 def _remove(path: Path) -> None:
@@ -195,7 +236,6 @@ def main() -> int:
     new_build = staging / "_build"
     problems: list[str] = []
     if rc == 0:
-        sys.path.insert(0, str(ROOT / "book" / "_ext"))
         import page_checks
 
         problems = page_checks.check_book(new_build / "html")
