@@ -90,6 +90,33 @@ def test_shared_empty_is_seen_across_fork():
     assert workers.shared_empty((0, 3)).shape == (0, 3)
 
 
+def test_a_finished_worker_is_reaped_by_the_next_run_or_at_exit():
+    """A child that has sent everything is not waited for while it exits: the next run
+    reaps it, and ``reap_exited(block=True)`` (registered for the interpreter's exit) any
+    that are left; no zombie outlives either."""
+    pids = workers.shared_empty(8, np.int64)
+    pids[:] = 0
+
+    def task(i0, i1):
+        time.sleep(0.01)  # long enough that the child takes some of the tasks
+        pids[i0] = os.getpid()
+
+    workers.run_tasks([(k, k + 1) for k in range(8)], task, 2)
+    first = set(pids.tolist()) - {0, os.getpid()}
+    assert len(first) == 1, pids                     # one child did part of the work
+    time.sleep(0.2)                                  # it has exited by now
+    pids[:] = 0
+    workers.run_tasks([(k, k + 1) for k in range(8)], task, 2)
+    for pid in first:                                # reaped by the second run
+        with pytest.raises(ChildProcessError):
+            os.waitpid(pid, os.WNOHANG)
+    second = set(pids.tolist()) - {0, os.getpid()}
+    workers.reap_exited(block=True)
+    for pid in second:
+        with pytest.raises(ChildProcessError):
+            os.waitpid(pid, os.WNOHANG)
+
+
 def test_two_workers_give_the_one_process_table_bit_for_bit():
     one = run_torques(TLE, T2, keep=("r_km", "shadow", "t_utc", "body_frame"), workers=1)
     two = run_torques(TLE, T2, keep=("r_km", "shadow", "t_utc", "body_frame"), workers=2)

@@ -17,7 +17,9 @@ in-process, where the first failure raises exactly the exception one process wou
 raised.  The children die with the parent: Ctrl-C reaches them with the process group, and
 they ask the kernel for SIGKILL when their parent exits (``PR_SET_PDEATHSIG``); an exception
 in the parent (KeyboardInterrupt, SIGTERM turned into one by the command line) kills and
-reaps them before it goes on.
+reaps them before it goes on.  A child that has sent everything is not waited for while
+the kernel tears it down (2-3 ms of a 30-day run, measured for issue 16): it is reaped by
+the next run, or at the interpreter's exit (:func:`reap_exited`).
 
 :func:`worker_count` decides how many processes a run gets: the machine's usable cores by
 default (``os.sched_getaffinity``), one where there is one core, where processes cannot be
@@ -26,6 +28,7 @@ forked safely (outside Linux), or where the span is too short to pay for a fork.
 
 from __future__ import annotations
 
+import atexit
 import mmap
 import os
 import pickle
@@ -47,6 +50,7 @@ __all__ = [
     "shared_empty",
     "task_ranges",
     "run_tasks",
+    "reap_exited",
     "MIN_EPOCHS_PER_WORKER",
     "MAX_TASKS",
 ]
@@ -241,7 +245,7 @@ def _collect(children, shared, n, progress, laps) -> None:
                 payloads[fds[fd]] += chunk
                 continue
             os.close(fd)
-            os.waitpid(fds.pop(fd), 0)
+            _reap(fds.pop(fd))
         if progress is not None:
             progress(int(shared.done.sum()) / n)
     for data in payloads.values():
@@ -261,6 +265,32 @@ class _suppress_os:
 
     def __exit__(self, kind, value, tb):
         return kind is not None and issubclass(kind, OSError)
+
+
+_unreaped: list[int] = []  # children that had sent everything but were still exiting
+
+
+def _reap(pid: int) -> None:
+    """Reap a child that has closed its pipe, so has written all it will write: at once if
+    it has exited, else later (:func:`reap_exited`), as ``multiprocessing`` reaps its
+    finished children at the next start.  Its exit (the kernel tearing down its copy of the
+    address space) takes a few milliseconds that the run need not wait for."""
+    with _suppress_os():
+        if os.waitpid(pid, os.WNOHANG)[0] == 0:
+            _unreaped.append(pid)
+
+
+def reap_exited(block: bool = False) -> None:
+    """Reap the children of earlier runs that were still exiting when their run returned
+    (:func:`_reap`); ``block``: wait for them (at the interpreter's exit)."""
+    for pid in list(_unreaped):
+        with _suppress_os():
+            if os.waitpid(pid, 0 if block else os.WNOHANG)[0] == 0:
+                continue
+        _unreaped.remove(pid)
+
+
+atexit.register(reap_exited, True)
 
 
 def _kill(children) -> None:
@@ -292,6 +322,7 @@ def run_tasks(tasks: Sequence[tuple[int, int]], do_task: Callable[[int, int], No
             if progress is not None:
                 progress((i1 - tasks[0][0]) / n)
         return
+    reap_exited()
     n_procs = min(int(workers), len(tasks))
     shared = _Shared(len(tasks), n_procs)
     read_fd, write_fd = os.pipe()
