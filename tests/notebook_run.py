@@ -1,11 +1,13 @@
 """Each chapter notebook executed once per test session (fast mode, no display), shared by
 tests/test_notebooks.py (does it run?) and tests/test_exercises.py (are its worked solutions
-right?), so that the five chapters run once, not twice."""
+right?), so that the five chapters run once, not twice; and what a built page glued
+(:func:`book_glue`), for the tests that read the built book."""
 
 from __future__ import annotations
 
 import ast
 import functools
+import json
 import os
 from pathlib import Path
 
@@ -50,3 +52,11 @@ def glued(nb: nbformat.NotebookNode) -> dict[str, object]:
             except (ValueError, SyntaxError):
                 out[name] = text
     return out
+
+
+def book_glue(executed: Path) -> dict[str, str]:
+    """{key: text} that a page of the built book glued: myst-nb writes each page's glue
+    outputs to ``_build/jupyter_execute/<page>.glue.json``; ``executed`` is that page's
+    path there (``.../jupyter_execute/notebooks/06-momentum.ipynb``), whatever its suffix."""
+    data = json.loads(executed.with_suffix(".glue.json").read_text(encoding="utf-8"))
+    return {k: v["data"]["text/plain"] for k, v in data.items()}

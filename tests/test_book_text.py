@@ -13,7 +13,6 @@ for the same TLE, glue the same values under the same names.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "book" / "_ext"))
 import page_checks  # noqa: E402
+from notebook_run import book_glue  # noqa: E402
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 # Every Markdown page of the book but the bibliography, a page of data (volumes, pages, years).
@@ -70,13 +70,6 @@ def test_the_scan_allows_computed_quoted_and_structural_numbers(text):
     assert page_checks.stray_numbers(*page_checks.markdown_prose(text)) == []
 
 
-def _glued(executed: Path) -> dict:
-    """{key: text} that a built page glued: myst-nb writes each page's glue outputs to
-    ``book/_build/jupyter_execute/<page>.glue.json``."""
-    data = json.loads(executed.with_suffix(".glue.json").read_text(encoding="utf-8"))
-    return {k: v["data"]["text/plain"] for k, v in data.items()}
-
-
 @pytest.fixture(scope="module")
 def default_book():
     from test_book_browser import current_book
@@ -89,11 +82,11 @@ def test_chapters_and_the_errata_page_state_the_same_values(default_book):
     """Built for the report's TLE (the default), a fact glued under one name on the errata
     page and in a chapter is one value: they call the same cbers_srp.facts functions."""
     executed, _ = default_book
-    errata = _glued(executed / "book" / "errata.ipynb")
+    errata = book_glue(executed / "book" / "errata.ipynb")
     assert len(errata) > 40
     shared = {}
     for nb in sorted((executed / "notebooks").glob("*.ipynb")):
-        g = _glued(nb)
+        g = book_glue(nb)
         for key in set(g) & set(errata):
             shared[f"{nb.stem}:{key}"] = (g[key], errata[key])
     for must in ("04-simulation:umbra_min", "04-simulation:umbra_share", "04-simulation:orbit_min",

@@ -4,13 +4,14 @@ independent: a second method, a closed form pasted here, or issue 13's published
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from notebook_run import book_glue
 
 from cbers_srp import budget, dumping
 from cbers_srp import momentum as mo
@@ -112,9 +113,8 @@ def glued():
     from test_book_browser import current_book
 
     html = current_book()
-    path = html.parent / "jupyter_execute" / "notebooks" / "06-momentum.glue.json"
-    data = json.loads(path.read_text(encoding="utf-8"))
-    return {k: v["data"]["text/plain"].strip("'\"") for k, v in data.items()}
+    page = html.parent / "jupyter_execute" / "notebooks" / "06-momentum.ipynb"
+    return {k: v.strip("'\"") for k, v in book_glue(page).items()}
 
 
 def test_chapter_06_states_the_issue_13_impulses(glued):

@@ -11,7 +11,10 @@ kernel per process, exactly as myst-nb's ``force`` mode executes it (jupyter-cac
 allowed), and each one that succeeds is put in a jupyter-cache made for this build alone.
 Sphinx then runs with this extension, which switches myst-nb to its ``cache`` mode on
 that folder: each notebook is matched by the hash of its code cells and takes its outputs
-from the cache.  The pages are the same as in ``force`` mode; only the waiting is shared.
+from the cache.  The pages are the same as in ``force`` mode, bit for bit
+(``tests/test_book_preexecute.py``); only the waiting is shared.  (Sphinx's intermediate
+``_build/jupyter_execute`` differs: myst-nb's ``cache`` mode writes each notebook there as
+it read it, without the outputs it merged in, and the same glue data in another key order.)
 
 Nothing can be stale: the folder is new for every build and removed after it
 (``book/build.py``), and the book's ``_config.yml`` keeps ``execute_notebooks: force``,
