@@ -467,3 +467,22 @@ def test_torque_history_sgp4_error_index_counts_from_the_whole_span():
         torque_history(bad, t, chunk_size=5)
     assert chunked.value.index == whole.value.index > 5
     assert f"t[{whole.value.index}]" in str(chunked.value)
+
+
+def test_utc_of_seconds_is_the_epoch_plus_the_rounded_nanoseconds():
+    """Against Python's integers: epoch + round-half-even(s * 1e9) ns, for an array (the
+    integer path) and for each element alone (the scalar path), ties included."""
+    from cbers_srp.orbit import utc_of_seconds
+
+    epoch = np.datetime64("2021-01-31T00:00:00.123456789", "ns")
+    rng = np.random.default_rng(16)
+    s = np.concatenate([rng.uniform(-3e9, 3e9, 2000), rng.uniform(-1.0, 1.0, 2000),
+                        np.array([0.0, -0.0, 0.5e-9, 1.5e-9, 2.5e-9, -0.5e-9, 86400.0])])
+    e_ns = int(epoch.astype(np.int64))
+    expected = np.array([e_ns + round(float(x) * 1e9) for x in s], dtype=np.int64)
+    got = utc_of_seconds(epoch, s)
+    assert got.dtype == np.dtype("datetime64[ns]") and got.shape == s.shape
+    assert np.array_equal(got.view(np.int64), expected)
+    one = [utc_of_seconds(epoch, float(x)) for x in s[::97]]
+    assert all(isinstance(t, np.datetime64) for t in one)
+    assert [int(t.astype(np.int64)) for t in one] == expected[::97].tolist()

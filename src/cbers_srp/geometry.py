@@ -34,6 +34,8 @@ what the report plots (Figs 6.11-6.13); u is the well-defined angle.
 
 from __future__ import annotations
 
+import functools
+
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
 
@@ -147,9 +149,16 @@ def _check_chunk_size(chunk_size) -> int:
     return int(chunk_size)
 
 
+@functools.cache
+def _default_spacecraft() -> Spacecraft:
+    # Built once: a Spacecraft is frozen, its arrays read-only, so one instance serves every
+    # run (building it took about 0.8 ms of each run's serial set-up).
+    return cbers4a()
+
+
 def _check_spacecraft(spacecraft) -> Spacecraft:
     if spacecraft is None:
-        return cbers4a()
+        return _default_spacecraft()
     if not isinstance(spacecraft, Spacecraft):
         raise ValueError(f"spacecraft: expected a cbers_srp.spacecraft.Spacecraft, got "
                          f"{type(spacecraft).__name__}")
