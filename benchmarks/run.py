@@ -101,11 +101,17 @@ def _timed(fn, keep=False):
     """One run: wall and CPU time (this process and its reaped children), the 1-minute load
     average before it, and ``others``: the share of the machine's cores that other
     processes kept busy meanwhile (the machine's busy time less this run's CPU time)."""
+    from cbers_srp.workers import reap_exited
+
     gc.collect()
     load = os.getloadavg()[0]
     b0, w0, c0 = _busy_s(), time.perf_counter(), _cpu()
     out = fn()
-    w1, c1, b1 = time.perf_counter(), _cpu(), _busy_s()
+    w1 = time.perf_counter()
+    # A worker that was still exiting when its run returned is reaped by the next run: reap
+    # it now (after the wall time is taken), so that its CPU time counts in this run's.
+    reap_exited(block=True)
+    c1, b1 = _cpu(), _busy_s()
     # Clock ticks (10 ms) make it coarse for runs of a few ticks: clipped to [0, 1].
     others = min(1.0, max(0.0, (b1 - b0) - (c1 - c0)) / ((w1 - w0) * (os.cpu_count() or 1)))
     return {"wall": w1 - w0, "cpu": c1 - c0, "load": load, "others": others,
