@@ -155,10 +155,16 @@ def _preexecuted(path_output: Path, env: dict):
     (path_output / "_build").mkdir(parents=True, exist_ok=True)
     folder = Path(tempfile.mkdtemp(prefix=".nb-cache-", dir=path_output / "_build"))
     try:
-        preexecute.preexecute(pages, folder, workers=min(cores, len(pages)), env=env,
-                              myst_extensions=config["parse"]["myst_enable_extensions"],
-                              timeout=config["execute"]["timeout"], root=ROOT)
-        yield folder
+        try:
+            preexecute.preexecute(pages, folder, workers=min(cores, len(pages)), env=env,
+                                  myst_extensions=config["parse"]["myst_enable_extensions"],
+                                  timeout=config["execute"]["timeout"], root=ROOT)
+        except Exception as exc:  # only a speed-up: without it Sphinx executes them itself
+            print(f"make book: the notebooks could not be executed before Sphinx "
+                  f"({type(exc).__name__}: {exc}); Sphinx executes them one by one", flush=True)
+            yield None
+        else:
+            yield folder
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 

@@ -52,12 +52,14 @@ def test_a_good_notebook_is_cached_under_myst_nbs_hash_and_a_failing_one_is_not(
 
     good = _notebook(tmp_path / "good.ipynb", "import os\nprint(os.getcwd())", "6 * 7")
     bad = _notebook(tmp_path / "bad.ipynb", "1 / 0")
+    dead = _notebook(tmp_path / "dead.ipynb", "import os\nos._exit(3)")   # the kernel dies
     cache_dir = tmp_path / "cache"
-    seconds = preexecute.preexecute([good, bad], cache_dir, workers=2, env=dict(os.environ),
-                                    myst_extensions=EXTENSIONS, timeout=120)
-    assert seconds[bad] is None and seconds[good] > 0
+    seconds = preexecute.preexecute([good, bad, dead], cache_dir, workers=2,
+                                    env=dict(os.environ), myst_extensions=EXTENSIONS, timeout=120)
+    assert seconds[bad] is None and seconds[dead] is None and seconds[good] > 0
     out = capsys.readouterr().out
     assert "bad.ipynb: failed before Sphinx (CellExecutionError); Sphinx executes it again" in out
+    assert "dead.ipynb: failed before Sphinx (DeadKernelError); Sphinx executes it again" in out
     assert "good.ipynb: Executed notebook in" in out
     cache = get_cache(str(cache_dir))
     # Matched by the hash of the notebook as myst-nb reads it; its outputs come from the run,
@@ -66,8 +68,9 @@ def test_a_good_notebook_is_cached_under_myst_nbs_hash_and_a_failing_one_is_not(
     code = [c for c in cache.get_cache_bundle(record.pk).nb.cells if c.cell_type == "code"]
     assert code[0].outputs[0]["text"].strip() == str(tmp_path)
     assert code[1].outputs[0]["data"]["text/plain"] == "42"
-    with pytest.raises(KeyError):
-        cache.match_cache_notebook(preexecute.read_notebook(bad, EXTENSIONS))
+    for failed in (bad, dead):
+        with pytest.raises(KeyError):
+            cache.match_cache_notebook(preexecute.read_notebook(failed, EXTENSIONS))
     assert cache.list_project_records() == []       # Sphinx's own executions would add these
 
 
@@ -100,3 +103,24 @@ def test_the_pages_are_those_of_sphinxs_own_execution_bit_for_bit(tmp_path):
     _, differ, errors = filecmp.cmpfiles(a / "html", b / "html", [str(f) for f in compared],
                                          shallow=False)
     assert not differ and not errors, differ[:10] + errors[:10]
+
+
+def test_a_pre_execution_that_cannot_run_leaves_the_notebooks_to_sphinx(tmp_path, monkeypatch,
+                                                                      capsys):
+    """It is only a speed-up: if the pool cannot run at all, book/build.py says so in one
+    line and Sphinx executes the notebooks itself (no cache named); no folder is left."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("book_build_pre", ROOT / "book" / "build.py")
+    build = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build)
+
+    def cannot(*args, **kwargs):
+        raise OSError("no processes here")
+
+    monkeypatch.setattr(build.preexecute, "preexecute", cannot)
+    monkeypatch.setattr("cbers_srp.workers.usable_cores", lambda: 2)   # as on two cores
+    with build._preexecuted(tmp_path, {}) as cache:
+        assert cache is None
+    assert "could not be executed before Sphinx (OSError: no processes here)" in capsys.readouterr().out
+    assert list((tmp_path / "_build").iterdir()) == []

@@ -83,11 +83,15 @@ def _init(env: dict) -> None:
 def _execute(path: Path, myst_extensions, timeout):
     from jupyter_cache.executors.utils import single_nb_execution
 
-    nb = read_notebook(path, myst_extensions)
-    result = single_nb_execution(nb, cwd=str(path.parent), timeout=timeout, allow_errors=False,
-                                 meta_override=True)
+    t0 = time.monotonic()
+    try:
+        nb = read_notebook(path, myst_extensions)
+        result = single_nb_execution(nb, cwd=str(path.parent), timeout=timeout,
+                                     allow_errors=False, meta_override=True)
+    except Exception as exc:  # a kernel that died or did not start: Sphinx tries it again
+        return path, None, time.monotonic() - t0, type(exc).__name__
     if result.err is not None:
-        return path, None, result.time, f"{type(result.err).__name__}"
+        return path, None, result.time, type(result.err).__name__
     return path, nb, result.time, None
 
 
@@ -102,15 +106,20 @@ def preexecute(pages, cache_dir: Path, *, workers: int, env: dict, myst_extensio
     cache = get_cache(str(cache_dir))
     seconds: dict = {}
     t0 = time.monotonic()
-    # fork where there is one (Linux: no re-import), else spawn; the parent has no threads.
+    # Forked on Linux (nothing to import again; book/build.py has no threads), spawned
+    # elsewhere (macOS's system libraries are not safe across fork).
     import multiprocessing
+    import sys
 
-    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    method = "fork" if sys.platform.startswith("linux") else "spawn"
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method),
                              initializer=_init, initargs=(env,)) as pool:
-        futures = [pool.submit(_execute, p, tuple(myst_extensions), timeout) for p in pages]
-        for fut in futures:
-            path, nb, took, error = fut.result()
+        futures = [(p, pool.submit(_execute, p, tuple(myst_extensions), timeout)) for p in pages]
+        for page, fut in futures:
+            try:
+                path, nb, took, error = fut.result()
+            except Exception as exc:  # the pool itself broke: this one is left to Sphinx
+                path, nb, took, error = page, None, 0.0, type(exc).__name__
             shown = path.relative_to(root) if root else path
             if nb is None:
                 seconds[path] = None
