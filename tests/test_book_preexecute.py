@@ -1,7 +1,8 @@
 """The book's notebooks executed two at a time before Sphinx reads them
 (``book/_ext/preexecute.py``, issue 16): Sphinx takes every notebook from the cache, the pages
-are the same bit for bit as when Sphinx executes them one by one, and a notebook that fails
-there is executed again by Sphinx, which fails the build with its own message.
+are the same bit for bit as when Sphinx executes them one by one, a notebook that fails there
+(an error in a cell, a kernel that dies) is left out of the cache, so that Sphinx executes it
+itself, and a pre-execution that cannot run at all leaves them all to Sphinx.
 """
 
 from __future__ import annotations
