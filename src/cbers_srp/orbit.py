@@ -225,15 +225,14 @@ def utc_of_seconds(epoch64, seconds):
     ``epoch64 + round(seconds * 1e9)`` ns.  The one conversion of a time axis given in
     seconds (:func:`time_axis`, the SGP4 error's time, the command line's span check), so
     that they agree to the nanosecond; ``seconds`` already checked (:func:`seconds_since_epoch`)."""
-    x = np.multiply(np.asarray(seconds, dtype=np.float64), 1e9)
-    if x.ndim == 0:
-        return np.datetime64(epoch64, "ns") + np.round(x).astype(np.int64).astype("timedelta64[ns]")
     # In place and in integers: the same nanoseconds as datetime64 + timedelta64 (an integer
     # sum; NaT cannot arise from checked seconds), in half the time of a year's axis.
+    x = np.array(seconds, dtype=np.float64)       # a copy, 0-d for a scalar: worked in place
+    x *= 1e9
     np.rint(x, out=x)                   # np.round to 0 decimals is rint: halves to even
     ns = x.astype(np.int64)
     ns += np.datetime64(epoch64, "ns").astype(np.int64)
-    return ns.view("datetime64[ns]")
+    return ns.view("datetime64[ns]")[()]   # [()]: a scalar for a scalar, else the array
 
 
 def time_axis(t, epoch64) -> TimeAxis:

@@ -314,6 +314,7 @@ def run_tasks(tasks: Sequence[tuple[int, int]], do_task: Callable[[int, int], No
     and while it waits; ``laps``: a :class:`cbers_srp._timing.Laps` whose stage times the
     children's are added to.  The first failing task's exception is raised, as in one
     process."""
+    reap_exited()  # the children of earlier runs that were still exiting, whatever this run is
     tasks = list(tasks)
     n = tasks[-1][1] - tasks[0][0] if tasks else 0
     if workers <= 1 or len(tasks) < 2:
@@ -322,7 +323,6 @@ def run_tasks(tasks: Sequence[tuple[int, int]], do_task: Callable[[int, int], No
             if progress is not None:
                 progress((i1 - tasks[0][0]) / n)
         return
-    reap_exited()
     n_procs = min(int(workers), len(tasks))
     shared = _Shared(len(tasks), n_procs)
     read_fd, write_fd = os.pipe()
