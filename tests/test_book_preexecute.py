@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import filecmp
 import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -20,6 +19,8 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "book" / "_ext"))
 import preexecute  # noqa: E402
+
+from test_rerun import _build  # noqa: E402  (book/build.py as make book runs it)
 
 from cbers_srp.tle import REAL_TLE_PATHS  # noqa: E402
 from cbers_srp.workers import usable_cores  # noqa: E402
@@ -75,25 +76,15 @@ def test_a_good_notebook_is_cached_under_myst_nbs_hash_and_a_failing_one_is_not(
     assert cache.list_project_records() == []       # Sphinx's own executions would add these
 
 
-def _build(out: Path, *, one_core: bool) -> subprocess.CompletedProcess:
-    env = dict(os.environ, CBERS_SRP_TLE=str(REAL_TLE_PATHS["cbers4"]), CBERS_SRP_SAT="",
-               CBERS_SRP_FAST="1", CBERS_SRP_BOOK_OUT=str(out))
-    env.pop("CBERS_SRP_FORCE", None)
-    return subprocess.run([sys.executable, str(ROOT / "book" / "build.py")], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=1800,
-                          preexec_fn=(lambda: os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}))
-                          if one_core else None)
-
-
 @pytest.mark.skipif(usable_cores() < 2 or not hasattr(os, "sched_setaffinity"),
                     reason="needs two usable cores and os.sched_setaffinity")
 def test_the_pages_are_those_of_sphinxs_own_execution_bit_for_bit(tmp_path):
     n_pages = len(preexecute.notebook_pages(ROOT, TOC))
-    two = _build(tmp_path / "two", one_core=False)
+    two = _build(tmp_path / "two", REAL_TLE_PATHS["cbers4"])
     assert two.returncode == 0, two.stdout[-3000:] + two.stderr[-3000:]
     assert f"{n_pages} notebooks executed 2 at a time" in two.stdout
     assert f"preexecuted: {n_pages} of {n_pages} notebooks taken from the cache\n" in two.stdout
-    one = _build(tmp_path / "one", one_core=True)     # one core: Sphinx executes them itself
+    one = _build(tmp_path / "one", REAL_TLE_PATHS["cbers4"], one_core=True)  # Sphinx executes
     assert one.returncode == 0, one.stdout[-3000:] + one.stderr[-3000:]
     assert "preexecuted:" not in one.stdout and "at a time" not in one.stdout
     a, b = tmp_path / "two" / "_build", tmp_path / "one" / "_build"

@@ -46,13 +46,20 @@ ORBIT_KINDS = {
 }
 
 
-def _build(out, tle_path, sat="", fast=True):
+def _one_core():
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
+def _build(out, tle_path, sat="", fast=True, one_core=False):
+    """``book/build.py`` as ``make book`` runs it, into ``out``; ``one_core``: pinned to one
+    core (the build's usable cores, so Sphinx executes the notebooks itself)."""
     env = dict(os.environ, CBERS_SRP_TLE=str(tle_path), CBERS_SRP_SAT=sat,
                CBERS_SRP_FAST="1" if fast else "", CBERS_SRP_BOOK_OUT=str(out))
     env.pop("CBERS_SRP_FORCE", None)
     t0 = time.monotonic()
     proc = subprocess.run([sys.executable, str(ROOT / "book" / "build.py")], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=3600)
+                          capture_output=True, text=True, timeout=3600,
+                          preexec_fn=_one_core if one_core else None)
     proc.seconds = time.monotonic() - t0
     print(f"\nbook for {sat or Path(tle_path).name} ({'fast' if fast else 'full'}): "
           f"exit {proc.returncode} in {proc.seconds:.0f} s", flush=True)
