@@ -5,6 +5,7 @@ line leaving no process and no file behind."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -276,3 +277,113 @@ def test_cli_workers_option(tmp_path, capsys):
         assert "--workers" in capsys.readouterr().err
     assert "--workers N" in subprocess.run([sys.executable, "-m", "cbers_srp", "simulate", "--help"],
                                            capture_output=True, text=True).stdout
+
+
+# --- workers kept between runs (a task that pickles: run_torques's) ---------------------
+
+_PYTEST = os.getpid()  # the test process: a torque below acts only in a worker
+
+
+def _kill_in_worker(g, spacecraft, opts):
+    """A module-level torque (it pickles, so the run goes to kept workers) whose worker
+    dies at its second half."""
+    if os.getpid() != _PYTEST and g.t_s[0] >= 2.0e5:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return np.ones((len(g), 3))
+
+
+def _warn_in_worker(g, spacecraft, opts):
+    if os.getpid() != _PYTEST:
+        warnings.warn("said in a kept worker", UserWarning, stacklevel=1)
+    return np.zeros((len(g), 3))
+
+
+def _memfds(pid):
+    """The memory files (shared arrays) a process holds, by descriptor or mapping."""
+    fds = []
+    for name in os.listdir(f"/proc/{pid}/fd"):
+        with contextlib.suppress(OSError):  # a descriptor closed meanwhile
+            fds.append(os.readlink(f"/proc/{pid}/fd/{name}"))
+    with open(f"/proc/{pid}/maps") as f:
+        maps = f.read()
+    return [x for x in fds if "memfd:cbers-srp" in x] + [x for x in maps.splitlines()
+                                                         if "memfd:cbers-srp" in x]
+
+
+def _pool_pids():
+    return [w.pid for w in workers._pool]
+
+
+def test_a_kept_worker_serves_run_after_run_and_holds_nothing_between():
+    workers.stop_workers()
+    one = srp.torque_history(TLE, T2, workers=1)
+    two = srp.torque_history(TLE, T2, workers=2)
+    pids = _pool_pids()
+    assert len(pids) == 1 and pids[0] != os.getpid()
+    _same(one, two)
+    # The worker did part of the run (the progress counts its epochs) and is kept.
+    seen = []
+    again = run_torques(TLE, T2, workers=2, progress=seen.append).table
+    _same(one, again)
+    assert _pool_pids() == pids and seen[-1] == 1.0
+    # Between runs it maps and holds none of the runs' memory, and none of the parent's
+    # shared arrays that were alive when it was forked (``two`` and ``again`` are).
+    assert _memfds(pids[0]) == []
+    # Kept workers stop on request (and at exit), leaving no process.
+    workers.stop_workers()
+    assert _pool_pids() == []
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pids[0], os.WNOHANG)
+
+
+def test_a_kept_worker_that_died_between_or_during_runs_is_replaced(toy):
+    one = srp.torque_history(TLE, T2, workers=1)
+    srp.torque_history(TLE, T2, workers=2)
+    (pid,) = _pool_pids()
+    os.kill(pid, signal.SIGKILL)
+    time.sleep(0.05)
+    _same(one, srp.torque_history(TLE, T2, workers=2))  # between runs: a new one serves
+    assert _pool_pids() and _pool_pids() != [pid]
+    register_torque(TorqueModel("killer", "killer_", _kill_in_worker, "killer"))
+    try:
+        expect = run_torques(TLE, T2, ("srp", "killer"), chunk_size=1000, workers=1).table
+        before = _pool_pids()
+        got = run_torques(TLE, T2, ("srp", "killer"), chunk_size=1000, workers=2).table
+        _same(expect, got)                    # its tasks were done again here
+        assert before[0] not in _pool_pids()  # and the dead worker was let go
+    finally:
+        unregister_torque("killer")
+
+
+def test_a_task_a_kept_worker_cannot_load_is_done_here_and_the_worker_renewed():
+    import types
+
+    srp.torque_history(TLE, T2, workers=2)
+    before = _pool_pids()
+    # A module made after the worker was forked: the worker cannot unpickle its function.
+    mod = types.ModuleType("_cbers_srp_late_module")
+    exec("import numpy as np\n"
+         "def late(g, spacecraft, opts):\n"
+         "    return np.full((len(g), 3), 2.0)\n", mod.__dict__)
+    sys.modules[mod.__name__] = mod
+    register_torque(TorqueModel("late2", "late2_", mod.late, "late2"))
+    try:
+        one = run_torques(TLE, T2, ("srp", "late2"), workers=1).table
+        two = run_torques(TLE, T2, ("srp", "late2"), workers=2).table
+        _same(one, two)
+        assert before[0] not in _pool_pids()
+        # The next run has a worker forked after the module, which knows the function.
+        _same(one, run_torques(TLE, T2, ("srp", "late2"), workers=2).table)
+    finally:
+        unregister_torque("late2")
+        del sys.modules[mod.__name__]
+
+
+def test_a_kept_workers_warning_reaches_the_caller():
+    register_torque(TorqueModel("warner", "warner_", _warn_in_worker, "warner"))
+    try:
+        with pytest.warns(UserWarning, match="said in a kept worker"):
+            run_torques(TLE, T2, ("srp", "warner"), chunk_size=1000, workers=2)
+        assert _pool_pids()
+    finally:
+        unregister_torque("warner")

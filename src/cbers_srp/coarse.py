@@ -204,7 +204,8 @@ class SlowInputs:
     epochs ``sl`` (geometry ``g``), the inputs interpolated from the nodes;
     ``node_geometry(idx)`` gives the geometry of nodes outside the chunk.  A model left out
     of the result computes its inputs at every epoch itself.  ``t_utc``: the run's times,
-    for the models' ``slow_breaks`` (the epochs where an input jumps: segments of the grid).
+    or a function that returns them (called only if needed), for the models'
+    ``slow_breaks`` (the epochs where an input jumps: segments of the grid).
     """
 
     def __init__(self, prepared, t_s: np.ndarray, env_step_s=None, t_utc=None):
@@ -221,7 +222,7 @@ class SlowInputs:
         self.groups = []
         for (h, breaks), members in groups.items():
             grid = coarse_nodes(t_s, h, () if breaks is None or not h or t_utc is None
-                                else breaks(t_utc))
+                                else breaks(t_utc() if callable(t_utc) else t_utc))
             if grid is not None:
                 self.groups.append((grid, members))
 

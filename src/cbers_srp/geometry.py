@@ -45,7 +45,8 @@ from ._timing import Laps
 from ._validate import shown
 from .attitude import array_angle_components, nadir_axes_components
 from .constants import MU_WGS72_KM3_S2
-from .orbit import PropagationError, Sgp4Propagator, check_above_earth, first_failure, time_axis
+from .orbit import (PropagationError, Sgp4Propagator, check_above_earth, first_failure, time_axis,
+                    utc_of_seconds)
 from .shadow import fraction_from_terms
 from .spacecraft import Spacecraft, cbers4a
 from .sun import SunGrid, sun_position_km
@@ -194,17 +195,41 @@ class GeometryRun:
         self.propagator, self.shadow_model = propagator, shadow
         self.spacecraft = _check_spacecraft(spacecraft)
         self.chunk_size = _check_chunk_size(chunk_size)
-        self.t_s, self.t_utc, self.seconds_given = time_axis(t, self.elements.epoch_datetime64)
+        # Seconds are turned into UTC chunk by chunk (the same nanoseconds, element by
+        # element): a whole-span pass over cold memory was most of a short run's set-up.
+        self.t_s, self._t_utc, self.seconds_given = time_axis(t, self.elements.epoch_datetime64,
+                                                              utc=False)
+        self._epoch64 = np.datetime64(self.elements.epoch_datetime64, "ns")
         self._sgp4 = Sgp4Propagator(self.elements) if propagator == "sgp4" else None
         # A two-body orbit through the Earth is refused here, naming the elements, not by
         # the shadow model at its first epoch inside (SGP4 stops such an orbit itself).
         self._kepler = check_above_earth(self.elements) if propagator == "kepler" else None
         # The Sun on its fixed 10 min grid, once for the span when the times are dense:
         # the same grid points, so the same bits, as sun_position_km per chunk.
-        self._sun = SunGrid.covering(self.t_utc) if self.t_s.size else None
+        self._sun = (SunGrid.covering(self.utc([0, -1]), n_times=self.t_s.size)
+                     if self.t_s.size else None)
 
     def __len__(self) -> int:
         return int(self.t_s.size)
+
+    @property
+    def t_utc(self) -> np.ndarray:
+        """The UTC ``datetime64[ns]`` of every epoch (converted from the seconds on first use
+        when seconds were given)."""
+        if self._t_utc is None:
+            self._t_utc = utc_of_seconds(self._epoch64, self.t_s)
+        return self._t_utc
+
+    def utc_axis(self) -> np.ndarray:
+        """:attr:`t_utc` (a method, to be passed where the times may not be needed)."""
+        return self.t_utc
+
+    def utc(self, sel) -> np.ndarray:
+        """The UTC times of the epochs ``sel`` (a slice or indices): ``t_utc[sel]``, the
+        same nanoseconds, converted from those seconds alone when the whole axis is not."""
+        if self._t_utc is not None:
+            return self._t_utc[sel]
+        return np.atleast_1d(utc_of_seconds(self._epoch64, self.t_s[sel]))
 
     def chunks(self, laps: Laps | None = None, out=None) -> Iterator[tuple[slice, Geometry]]:
         """``(slice, Geometry)`` for each chunk of ``chunk_size`` epochs, in order
@@ -235,7 +260,7 @@ class GeometryRun:
 
     def _geometry(self, sel, i0, laps, out) -> Geometry:
         laps = laps or Laps(None)
-        s, tu = self.t_s[sel], self.t_utc[sel]
+        s, tu = self.t_s[sel], self.utc(sel)
         if self._kepler is not None:
             r, v, f, u = self._kepler.state_and_anomalies(s)
         else:
@@ -266,7 +291,7 @@ class GeometryRun:
         for j0 in range(i1, len(self), self.chunk_size):
             j1 = min(j0 + self.chunk_size, len(self))
             more = first_failure(*prop.state(self.t_s[j0:j1],
-                                             None if self.seconds_given else self.t_utc[j0:j1]))[0]
+                                             None if self.seconds_given else self.utc(slice(j0, j1))))[0]
             failures += 0 if more is None else more.size
         raise prop.error(s, bad, code, offset=i0, failures=failures, total=len(self))
 

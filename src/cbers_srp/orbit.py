@@ -212,11 +212,12 @@ def seconds_since_epoch(t, epoch64: np.datetime64) -> np.ndarray:
 
 class TimeAxis(NamedTuple):
     """A checked time axis (:func:`time_axis`): ``t_s`` float64 seconds since the epoch,
-    ``t_utc`` the same instants as UTC ``datetime64[ns]``, both 1-D; ``seconds_given`` True
-    when the caller gave seconds (then SGP4 adds them to its own epoch)."""
+    ``t_utc`` the same instants as UTC ``datetime64[ns]``, both 1-D (``t_utc`` None when
+    seconds were given and not converted, ``time_axis(..., utc=False)``); ``seconds_given``
+    True when the caller gave seconds (then SGP4 adds them to its own epoch)."""
 
     t_s: np.ndarray
-    t_utc: np.ndarray
+    t_utc: np.ndarray | None
     seconds_given: bool
 
 
@@ -235,15 +236,21 @@ def utc_of_seconds(epoch64, seconds):
     return ns.view("datetime64[ns]")[()]   # [()]: a scalar for a scalar, else the array
 
 
-def time_axis(t, epoch64) -> TimeAxis:
+def time_axis(t, epoch64, utc: bool = True) -> TimeAxis:
     """The one check of a time argument ``t`` against an element set's ``epoch64``: seconds
     since the epoch (integers or floats, scalar or 1-D) or UTC datetimes; finite, sorted,
     within datetime64[ns], warned beyond ``MAX_SPAN_DAYS`` (:func:`seconds_since_epoch`).
-    Seconds are rounded to the nanosecond for ``t_utc``."""
+    Seconds are rounded to the nanosecond for ``t_utc`` (:func:`utc_of_seconds`, element by
+    element); ``utc=False`` leaves that conversion to the caller (``t_utc`` None) when
+    seconds are given, e.g. to convert them chunk by chunk (:mod:`cbers_srp.geometry`)."""
     epoch64 = _epoch64(epoch64)
     seconds_given = np.asarray(t).dtype.kind in _SECONDS_KINDS
     t_s = seconds_since_epoch(t, epoch64)
-    t_utc = utc_of_seconds(epoch64, t_s) if seconds_given else as_datetime64_utc(t, "t").ravel()
+    t_utc: np.ndarray | None
+    if not seconds_given:
+        t_utc = as_datetime64_utc(t, "t").ravel()
+    else:
+        t_utc = utc_of_seconds(epoch64, t_s) if utc else None
     return TimeAxis(t_s, t_utc, seconds_given)
 
 
@@ -574,6 +581,10 @@ class Sgp4Propagator:
         self.elements = _as_tle(elements)
         self.satrec = self.elements.satrec()
         self.epoch64 = _epoch64(self.elements.epoch)
+
+    def __reduce__(self):
+        # A Satrec does not pickle: rebuilt from the same elements, the same numbers.
+        return (Sgp4Propagator, (self.elements,))
 
     def state(self, s, t_utc=None):
         """``(err, r_teme_km, v_teme_km_s)`` at seconds ``s`` since the epoch (1-D, checked by

@@ -287,7 +287,9 @@ class SunGrid:
 
     ``SunGrid.covering(t_utc, frame)`` returns the grid for the sorted UTC times ``t_utc``
     (checked: 1900-2100), or None when the times are sparse (fewer than one per two grid
-    steps): then :func:`sun_position_km` per chunk is cheaper.
+    steps): then :func:`sun_position_km` per chunk is cheaper.  Only the ends of ``t_utc``
+    and its length matter: ``covering(ends, n_times=n)`` gives the same grid from the first
+    and last of ``n`` times.
     """
 
     def __init__(self, k0: int, xp: np.ndarray, fp: np.ndarray, frame: str):
@@ -298,13 +300,13 @@ class SunGrid:
                        else None)
 
     @classmethod
-    def covering(cls, t_utc, frame: str = "teme") -> SunGrid | None:
+    def covering(cls, t_utc, frame: str = "teme", n_times: int | None = None) -> SunGrid | None:
         frame = _check_frame(frame)
         t = as_datetime64_utc(t_utc, "t").ravel()
         if t.size == 0:
             return None
         ns, _ = _tt_ns_since_j2000(t[[0, -1]])  # sorted: the ends check the span
-        return cls._covering_ns(ns, frame, n_times=t.size)
+        return cls._covering_ns(ns, frame, n_times=t.size if n_times is None else int(n_times))
 
     @classmethod
     def _covering_ns(cls, ns, frame, always=False, n_times=None):

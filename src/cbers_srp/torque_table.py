@@ -154,12 +154,13 @@ class TorqueTable:
         for name in model.extra_columns:
             np.copyto(col[name], out.extras[name])
 
-    def frame(self, t_utc):
+    def frame(self, t_utc, copy: bool = True):
         """The table as a DataFrame indexed by UTC time (``DatetimeIndex`` ``"time_utc"``),
-        wrapping the block without a copy."""
+        wrapping the block without a copy (``copy=False``: the index wraps ``t_utc`` too, an
+        array of the run's own that nothing else holds)."""
         import pandas as pd
 
-        index = pd.DatetimeIndex(t_utc, name="time_utc")
+        index = pd.DatetimeIndex(t_utc, name="time_utc", copy=copy)
         return pd.DataFrame(self.block.T, index=index, columns=list(self.columns), copy=False)
 
 
@@ -214,28 +215,56 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
                         block=(shared_empty if procs > 1 else fresh_empty)((len(columns), n)))
     empty = shared_empty if procs > 1 else np.empty
     kept = {k: empty((n,) + tail, dtype) for k, (tail, dtype) in layouts.items()}
-    slow = SlowInputs(prepared, run.t_s, env_step_s, run.t_utc)
+    # The index's UTC times: written chunk by chunk from the chunks' own (converted there
+    # from the seconds, in parallel with workers) unless the caller gave them.
+    utc = empty(n, "datetime64[ns]") if run.seconds_given else None
+    if procs > 1 and n:
+        # The seconds in shared memory too: a worker started earlier maps them rather than
+        # receiving a copy (cbers_srp.workers).
+        run.t_s = _shared_copy(run.t_s)
+    slow = SlowInputs(prepared, run.t_s, env_step_s, run.utc_axis)
     laps("setup")
-
-    def node_geometry(idx):
-        g = run.at(idx)
-        return g if shadow_in_torque else g.without_shadow()
-
-    def task(i0: int, i1: int) -> None:
-        for c0 in range(i0, i1, run.chunk_size):
-            sl = slice(c0, min(c0 + run.chunk_size, i1))
-            g = run.chunk(sl.start, sl.stop, laps, table.geometry_out(sl, shadow_in_torque))
-            for k in kept:
-                kept[k][sl] = getattr(g, k)
-            if not shadow_in_torque:
-                g = g.without_shadow()
-            inputs = slow.for_chunk(sl, g, node_geometry, laps) if slow else None
-            table.write(sl, g, laps, inputs)
-
+    task = _OnePass(run, table, kept, utc, slow, shadow_in_torque, laps)
     run_tasks(task_ranges(n, run.chunk_size), task, procs, progress=progress, laps=laps)
-    frame = table.frame(run.t_utc)
+    frame = table.frame(run.t_utc) if utc is None else table.frame(utc, copy=False)
     laps("assembly")
     return TorqueRun(frame, kept)
+
+
+def _shared_copy(a: np.ndarray) -> np.ndarray:
+    out = shared_empty(a.shape, a.dtype)
+    np.copyto(out, a)
+    return out
+
+
+class _OnePass:
+    """The task of :func:`run_torques` (:func:`cbers_srp.workers.run_tasks`): epochs
+    ``i0:i1`` chunk by chunk, the geometry then the torques written into the table, the
+    kept arrays and the UTC times.  A class rather than a closure so that it pickles, its
+    arrays in shared memory by reference, for a worker started by an earlier run."""
+
+    def __init__(self, run, table, kept, utc, slow, shadow_in_torque, laps):
+        self.run, self.table, self.kept, self.utc = run, table, kept, utc
+        self.slow, self.shadow_in_torque, self.laps = slow, shadow_in_torque, laps
+
+    def node_geometry(self, idx):
+        g = self.run.at(idx)
+        return g if self.shadow_in_torque else g.without_shadow()
+
+    def __call__(self, i0: int, i1: int) -> None:
+        run, table, kept, utc, slow, laps = (self.run, self.table, self.kept, self.utc,
+                                             self.slow, self.laps)
+        for c0 in range(i0, i1, run.chunk_size):
+            sl = slice(c0, min(c0 + run.chunk_size, i1))
+            g = run.chunk(sl.start, sl.stop, laps, table.geometry_out(sl, self.shadow_in_torque))
+            if utc is not None:
+                utc[sl] = g.t_utc
+            for k in kept:
+                kept[k][sl] = getattr(g, k)
+            if not self.shadow_in_torque:
+                g = g.without_shadow()
+            inputs = slow.for_chunk(sl, g, self.node_geometry, laps) if slow else None
+            table.write(sl, g, laps, inputs)
 
 
 def tabulate(geometry: Geometry, include=("srp", "fk"), *, altitude: bool = False,
