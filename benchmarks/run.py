@@ -82,9 +82,21 @@ def _setup(days=None):
 
 
 def _cpu():
-    """CPU seconds of this process and of its reaped children (the workers)."""
+    """CPU seconds of this process, of its reaped children (workers forked for one run) and
+    of the workers kept between runs (``/proc/<pid>/stat``, in clock ticks)."""
+    from cbers_srp import workers
+
     ch = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return time.process_time() + ch.ru_utime + ch.ru_stime
+    kept = 0
+    for w in list(workers._pool):
+        try:
+            with open(f"/proc/{w.pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            kept += int(fields[11]) + int(fields[12])  # utime, stime
+        except (OSError, IndexError, ValueError):
+            pass
+    return (time.process_time() + ch.ru_utime + ch.ru_stime
+            + kept / os.sysconf("SC_CLK_TCK"))
 
 
 def _busy_s():
@@ -780,11 +792,13 @@ def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, f
         "table (`orbit.fresh_empty`). A' is the same on numpy's own pages (numpy asks Linux",
         "for transparent huge pages): where the kernel must compact memory to find them the",
         "first touch costs more system time. " + madvise_sentence(year),
-        "With workers the table is in a shared anonymous mapping (shmem pages, no huge",
-        "pages). A'' is issue 5's anchor, `orbit.sgp4_propagate` on the whole span.",
+        "With workers the table is in shared memory (a memory file's shmem pages, no huge",
+        "pages); the workers are kept between runs (`cbers_srp.workers`). A'' is issue 5's",
+        "anchor, `orbit.sgp4_propagate` on the whole span.",
         "",
-        "The CPU times (raw times) count the workers: this process's and its reaped",
-        "children's (`getrusage`). Other work on the machine stretches the wall times far more",
+        "The CPU times (raw times) count the workers: this process's, its reaped children's",
+        "(`getrusage`) and the kept workers' (`/proc/<pid>/stat`, in clock ticks of 10 ms).",
+        "Other work on the machine stretches the wall times far more",
         "than the CPU times; the CPU view below (not a target: a run's CPU time over the",
         "anchor's, and the same spread over the cores the workers use) shows what the",
         "wall-time ratios of a quiet machine would approach:",
