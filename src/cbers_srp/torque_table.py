@@ -16,6 +16,8 @@ Columns: ``GEOMETRY_COLUMNS`` (``t_s``, ``true_anomaly_deg`` f and ``arg_latitud
 
 from __future__ import annotations
 
+import contextlib
+import threading
 from collections.abc import Callable, Iterable
 from typing import NamedTuple
 
@@ -218,23 +220,51 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
     # The index's UTC times: written chunk by chunk from the chunks' own (converted there
     # from the seconds, in parallel with workers) unless the caller gave them.
     utc = empty(n, "datetime64[ns]") if run.seconds_given else None
-    if procs > 1 and n:
-        # The seconds in shared memory too: a worker started earlier maps them rather than
-        # receiving a copy (cbers_srp.workers).
-        run.t_s = _shared_copy(run.t_s)
-    slow = SlowInputs(prepared, run.t_s, env_step_s, run.utc_axis)
-    laps("setup")
-    task = _OnePass(run, table, kept, utc, slow, shadow_in_torque, laps)
-    run_tasks(task_ranges(n, run.chunk_size), task, procs, progress=progress, laps=laps)
+    with _SECONDS.holding(run.t_s if procs > 1 else None) as shared_t_s:
+        if shared_t_s is not None:
+            # The seconds in shared memory too: a worker started earlier maps them rather
+            # than receiving a copy (cbers_srp.workers).
+            run.t_s = shared_t_s
+        slow = SlowInputs(prepared, run.t_s, env_step_s, run.utc_axis)
+        laps("setup")
+        task = _OnePass(run, table, kept, utc, slow, shadow_in_torque, laps)
+        run_tasks(task_ranges(n, run.chunk_size), task, procs, progress=progress, laps=laps)
     frame = table.frame(run.t_utc) if utc is None else table.frame(utc, copy=False)
     laps("assembly")
     return TorqueRun(frame, kept)
 
 
-def _shared_copy(a: np.ndarray) -> np.ndarray:
-    out = shared_empty(a.shape, a.dtype)
-    np.copyto(out, a)
-    return out
+class _SecondsBuffer:
+    """One shared array for the seconds of the runs with workers, reused run after run: its
+    pages stay in memory, so a run's seconds are copied there at memory speed rather than at
+    a page fault per 4 KiB (1.2 of a 30-day run's 90 ms, measured for issue 16).  It holds
+    the longest run's seconds (25 MB for a year at 10 s); a run in another thread meanwhile
+    gets an array of its own.  Nothing a run returns refers to it."""
+
+    def __init__(self):
+        self.array: np.ndarray | None = None
+        self.lock = threading.Lock()
+
+    @contextlib.contextmanager
+    def holding(self, t_s):
+        """A shared copy of ``t_s`` for the duration of a run (None for None or no epochs)."""
+        if t_s is None or not t_s.size:
+            yield None
+            return
+        mine = self.lock.acquire(blocking=False)
+        try:
+            if mine and (self.array is None or self.array.size < t_s.size):
+                self.array = None  # the old pages go before the new ones are taken
+                self.array = shared_empty(t_s.size, np.float64)
+            out = self.array[:t_s.size] if mine else shared_empty(t_s.size, np.float64)
+            np.copyto(out, t_s)
+            yield out
+        finally:
+            if mine:
+                self.lock.release()
+
+
+_SECONDS = _SecondsBuffer()
 
 
 class _OnePass:
