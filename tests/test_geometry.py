@@ -103,6 +103,29 @@ def test_chunks_do_not_change_a_bit_and_whole_equals_chunks():
         np.testing.assert_array_equal(g.sun_body, whole.sun_body[sl])
 
 
+def test_utc_converted_chunk_by_chunk_is_the_whole_axis_to_the_nanosecond():
+    """Seconds are turned into UTC per chunk (GeometryRun.utc) and written chunk by chunk
+    into the table's index: the same nanoseconds as one conversion of the whole axis
+    (orbit.time_axis), ties of the rounding included; the Sun's grid from the axis's ends
+    is the grid from all of it."""
+    from cbers_srp.orbit import time_axis
+    from cbers_srp.sun import SunGrid
+    from cbers_srp.torque_table import run_torques
+
+    t = np.concatenate([T, T[-1] + np.array([0.5e-9, 1.5e-9, 2.5e-9, 0.1234567891])])
+    whole = time_axis(t, TLE.epoch_datetime64).t_utc
+    run = GeometryRun(TLE, t, chunk_size=999)
+    np.testing.assert_array_equal(np.concatenate([g.t_utc for _, g in run.chunks()]), whole)
+    np.testing.assert_array_equal(run.utc(np.array([3, 1500, t.size - 1])), whole[[3, 1500, -1]])
+    np.testing.assert_array_equal(run.t_utc, whole)
+    table = run_torques(TLE, t, ("srp",), chunk_size=999).table
+    np.testing.assert_array_equal(table.index.to_numpy(), whole)
+    full, ends = SunGrid.covering(whole), SunGrid.covering(whole[[0, -1]], n_times=whole.size)
+    assert full.k0 == ends.k0
+    np.testing.assert_array_equal(full.xp, ends.xp)
+    np.testing.assert_array_equal(full.fp, ends.fp)
+
+
 def test_orbital_rate_and_without_shadow():
     g = compute_geometry(TLE, T[:50])
     w = g.orbital_rate_body_rad_s()
