@@ -71,11 +71,11 @@ def test_task_ranges_cover_the_run_in_whole_chunks_and_bound_the_pipe():
         tasks = task_ranges(n, chunk)
         assert tasks[0][0] == 0 and tasks[-1][1] == n
         assert all(a[1] == b[0] and b[1] > b[0] for a, b in zip(tasks, tasks[1:], strict=False))
-        whole = tasks[:-8] if len(tasks) >= 10 else tasks[:-1]  # the last two chunks: in quarters
-        assert all(i0 % chunk == 0 and (i1 - i0) % chunk == 0 for i0, i1 in whole)
-        assert len(tasks) <= workers.MAX_TASKS + 6
-    tail = task_ranges(10 * 16384, 16384)[-8:]
-    assert [b - a for a, b in tail] == [4096] * 8
+        assert all(i0 % chunk == 0 and (i1 - i0) % chunk == 0 for i0, i1 in tasks[:-1])
+        assert len(tasks) <= workers.MAX_TASKS
+        per = tasks[0][1] - tasks[0][0]  # chunks grouped evenly when there are too many
+        assert all(i1 - i0 == per for i0, i1 in tasks[:-1]) and tasks[-1][1] - tasks[-1][0] <= per
+    assert task_ranges(10 * 16384 + 5, 16384)[-2:] == [(9 * 16384, 10 * 16384), (10 * 16384, 10 * 16384 + 5)]
     assert task_ranges(0, 10) == []
 
 

@@ -171,19 +171,14 @@ def shared_empty(shape, dtype=np.float64) -> np.ndarray:
 
 def task_ranges(n: int, chunk_size: int, max_tasks: int = MAX_TASKS) -> list[tuple[int, int]]:
     """The epoch ranges ``(i0, i1)`` of the tasks of a run of ``n`` epochs: whole chunks of
-    ``chunk_size`` (several to a task when there would be more than ``max_tasks``), the last
-    two cut in four, so that the processes finish together (the same tasks whatever the
-    number of processes: the chunks, and so the numbers, do not depend on it)."""
+    ``chunk_size`` (several to a task when there would be more than ``max_tasks``), the same
+    tasks whatever the number of processes (the chunks, and so the numbers, do not depend
+    on it).  The last chunks are not cut smaller to even out the processes' ends: with the
+    workers kept between runs they start together, and a quarter chunk's fixed costs made a
+    30-day run 3 % slower than whole chunks (measured for issue 16; a year's run the same)."""
     n_chunks = -(-n // chunk_size)
     per_task = chunk_size * max(1, -(-n_chunks // max_tasks))
-    tasks = [(i0, min(i0 + per_task, n)) for i0 in range(0, n, per_task)]
-    if len(tasks) >= 4 and per_task >= 4:
-        tail = tasks[-2:]
-        del tasks[-2:]
-        for i0, i1 in tail:
-            cuts = np.linspace(i0, i1, 5).round().astype(int)
-            tasks += [(int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a]
-    return tasks
+    return [(i0, min(i0 + per_task, n)) for i0 in range(0, n, per_task)]
 
 
 def _die_with_parent(parent: int) -> None:
