@@ -387,3 +387,35 @@ def test_a_kept_workers_warning_reaches_the_caller():
         assert _pool_pids()
     finally:
         unregister_torque("warner")
+
+
+def test_runs_in_two_threads_at_once_share_no_worker_and_agree():
+    """One run at a time uses the kept workers; a run in another thread meanwhile forks its
+    own children.  Both tables are the one-process table bit for bit."""
+    import threading
+
+    one = srp.torque_history(TLE, T2, workers=1)
+    out, errors = {}, []
+
+    def run(k):
+        try:
+            out[k] = [srp.torque_history(TLE, T2, workers=2) for _ in range(3)]
+        except BaseException as exc:  # pragma: no cover - shown by the assertion below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(2)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join(120)
+    assert not errors and sorted(out) == [0, 1]
+    for tables in out.values():
+        for table in tables:
+            _same(one, table)
+    # The workers are free again (the lock released) and serve the next run.
+    assert workers._POOL_LOCK.acquire(blocking=False)
+    workers._POOL_LOCK.release()
+    pids = _pool_pids()
+    seen = []
+    run_torques(TLE, T2, workers=2, progress=seen.append)
+    assert pids and _pool_pids() == pids and seen[-1] == 1.0

@@ -20,7 +20,8 @@ the parent's objects, keeps its heap between chunks (glibc's trimming off), and 
 copy of the pages the parent has changed since it was forked: :func:`stop_workers` returns
 them (it runs at exit).  A worker that cannot load a task (a function defined after it was
 forked) does none of it and is replaced by the next run; a task that does not pickle (a
-closure) gets ``workers - 1`` children forked for its run, which exit after it.
+closure), or a run while another thread's run has the kept workers, gets ``workers - 1``
+children forked for it, which exit after it.
 
 The results do not depend on the number of workers, bit for bit: each task computes the
 same epochs with the same code, element-wise, wherever it runs.  Neither do the errors: a
@@ -54,6 +55,7 @@ import signal
 import socket
 import struct
 import sys
+import threading
 import warnings
 import weakref
 from collections.abc import Callable, Sequence
@@ -395,6 +397,7 @@ class _Worker(NamedTuple):
 
 _pool: list[_Worker] = []
 _pool_owner: int | None = None
+_POOL_LOCK = threading.Lock()
 
 
 def _release_inherited() -> None:
@@ -591,6 +594,11 @@ def _send_job(k, tasks, do_task, shared, read_fd, laps) -> list[_Worker]:
             sent.append(w)
         except OSError:  # a worker that died since: its tasks go to the others
             _drop_worker(w)
+        except BaseException:  # e.g. Ctrl-C: a job half sent would confuse the next
+            _drop_worker(w)
+            for other in sent:
+                _drop_worker(other)
+            raise
     return sent
 
 
@@ -657,10 +665,13 @@ def run_tasks(tasks: Sequence[tuple[int, int]], do_task: Callable[[int, int], No
     read_fd, write_fd = os.pipe()
     children: list = []
     kept: list[_Worker] = []
+    holding = False
     try:
         with os.fdopen(write_fd, "wb", closefd=True) as pipe:  # EOF once the tokens are read
             pipe.write(b"".join(_TOKEN.pack(k) for k in range(len(tasks))))
-        if _KEEP_WORKERS and hasattr(os, "memfd_create"):
+        # One run at a time uses the kept workers (another thread's run forks its own).
+        if _KEEP_WORKERS and hasattr(os, "memfd_create") and _POOL_LOCK.acquire(blocking=False):
+            holding = True
             kept = _send_job(n_procs - 1, tasks, do_task, shared, read_fd, laps)
         if not kept:
             children = _fork_children(n_procs, read_fd, tasks, do_task, shared, laps)
@@ -686,6 +697,8 @@ def run_tasks(tasks: Sequence[tuple[int, int]], do_task: Callable[[int, int], No
         _kill(children)
         for w in kept:
             _drop_worker(w)
+        if holding:
+            _POOL_LOCK.release()
         with _suppress_os():
             os.close(read_fd)
 
