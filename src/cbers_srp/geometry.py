@@ -220,10 +220,6 @@ class GeometryRun:
             self._t_utc = utc_of_seconds(self._epoch64, self.t_s)
         return self._t_utc
 
-    def utc_axis(self) -> np.ndarray:
-        """:attr:`t_utc` (a method, to be passed where the times may not be needed)."""
-        return self.t_utc
-
     def utc(self, sel) -> np.ndarray:
         """The UTC times of the epochs ``sel`` (a slice or indices): ``t_utc[sel]``, the
         same nanoseconds, converted from those seconds alone when the whole axis is not."""

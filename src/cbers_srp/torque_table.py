@@ -225,7 +225,7 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
             # The seconds in shared memory too: a worker started earlier maps them rather
             # than receiving a copy (cbers_srp.workers).
             run.t_s = shared_t_s
-        slow = SlowInputs(prepared, run.t_s, env_step_s, run.utc_axis)
+        slow = SlowInputs(prepared, run.t_s, env_step_s, lambda: run.t_utc)
         laps("setup")
         task = _OnePass(run, table, kept, utc, slow, shadow_in_torque, laps)
         run_tasks(task_ranges(n, run.chunk_size), task, procs, progress=progress, laps=laps)

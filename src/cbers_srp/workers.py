@@ -87,9 +87,7 @@ MAX_TASKS = 4096
 64 KiB hold 16,384); a run of more chunks groups several chunks into one task."""
 
 _TOKEN = struct.Struct("<i")
-# Runs whose task pickles go to worker processes kept between runs (forked once, sent each
-# run's task with its shared arrays as references); others fork children for the run.
-_KEEP_WORKERS = True
+_MEMFD_NAME = "cbers-srp"  # shared_empty's memory files: a new kept worker finds them by it
 _POLL_S = 0.1  # how often the parent shows the progress while it waits for its children
 
 
@@ -156,7 +154,7 @@ def shared_empty(shape, dtype=np.float64) -> np.ndarray:
     if nbytes == 0:
         return np.empty(shape, dtype)
     if hasattr(os, "memfd_create"):
-        fd = os.memfd_create("cbers-srp", getattr(os, "MFD_CLOEXEC", 0))
+        fd = os.memfd_create(_MEMFD_NAME, getattr(os, "MFD_CLOEXEC", 0))
         try:
             os.ftruncate(fd, nbytes)
             buf = mmap.mmap(fd, nbytes, flags=mmap.MAP_SHARED)
@@ -343,7 +341,6 @@ def _kill(children) -> None:
 
 _HEADER = struct.Struct("<iQ")  # a job: the worker's slot, the length of the pickled task
 _LEN = struct.Struct("<Q")      # a reply: its length
-_MEMFD_NAME = "cbers-srp"
 
 
 class _SharedPickler(pickle.Pickler):
@@ -670,7 +667,7 @@ def run_tasks(tasks: Sequence[tuple[int, int]], do_task: Callable[[int, int], No
         with os.fdopen(write_fd, "wb", closefd=True) as pipe:  # EOF once the tokens are read
             pipe.write(b"".join(_TOKEN.pack(k) for k in range(len(tasks))))
         # One run at a time uses the kept workers (another thread's run forks its own).
-        if _KEEP_WORKERS and hasattr(os, "memfd_create") and _POOL_LOCK.acquire(blocking=False):
+        if hasattr(os, "memfd_create") and _POOL_LOCK.acquire(blocking=False):
             holding = True
             kept = _send_job(n_procs - 1, tasks, do_task, shared, read_fd, laps)
         if not kept:
