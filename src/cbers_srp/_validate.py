@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 import re
 
 import numpy as np
@@ -26,7 +27,7 @@ import numpy as np
 __all__ = ["real_array", "finite_array", "finite_float", "vectors3", "nonzero_vectors",
            "broadcast_vectors", "shown", "unit_vectors", "nonnegative", "in_unit_interval",
            "scalar_out", "UNIT_TOL", "increasing_times", "epoch_vectors", "rotation_frames",
-           "ORTHO_TOL", "decimal_text", "whole_text"]
+           "ORTHO_TOL", "decimal_text", "whole_text", "env_seconds"]
 
 _SHOWN_MAX = 60  # characters of an argument's repr in a message (messages stay one short line)
 
@@ -275,3 +276,22 @@ def whole_text(text: str, most: int) -> int:
     if len(s.lstrip("+-").lstrip("0")) > 18:
         return -(most + 1) if s.startswith("-") else most + 1
     return int(s)
+
+
+def env_seconds(name: str, default_s: float, most_s: float) -> float:
+    """The seconds that environment variable ``name`` gives (``default_s`` when it is unset
+    or blank): an ASCII decimal number greater than 0 and at most ``most_s``; anything else
+    (``inf``, ``1e300``, ``0``, ``abc``) is a one-line ``ValueError`` naming the variable and
+    the range."""
+    raw = os.environ.get(name, "")
+    if not raw.strip():
+        return default_s
+    try:
+        t = decimal_text(raw)
+    except ValueError:
+        t = math.nan
+    if not 0.0 < t <= most_s:  # NaN fails too
+        raise ValueError(f"{name}={shown(raw.strip()[:30])}: expected seconds, a decimal number "
+                         f"greater than 0 and at most {most_s:g}; set it so, or unset it for "
+                         f"{default_s:g} s")
+    return t

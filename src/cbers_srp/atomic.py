@@ -87,12 +87,12 @@ def _plain_name(name) -> bool:
             and "\0" not in name)
 
 
-def _temp_path(folder: str, final_name: str) -> str:
+def _temp_path(folder: str, final_name: str, mode: int | None = None) -> str:
     fd, path = tempfile.mkstemp(dir=folder, prefix=f".{final_name}.cbers-srp-{os.getpid()}-",
                                 suffix=".tmp")
     os.close(fd)
     # mkstemp makes the file private (0600); a result file gets the usual mode.
-    os.chmod(path, 0o666 & ~_umask())
+    os.chmod(path, 0o666 & ~_umask() if mode is None else mode)
     return path
 
 
@@ -125,14 +125,15 @@ def _fsync_path(path: str) -> None:
 
 
 
-def replace_file(path, data: bytes) -> None:
+def replace_file(path, data: bytes, mode: int | None = None) -> None:
     """Write ``data`` to ``path`` whole or not at all: a temporary file in the same folder
     (:data:`TEMP_RE`'s name, so that :func:`remove_stale_temporaries` knows it), flushed to
     disk, then renamed onto ``path``; on an error the temporary file is removed and ``path``
     is as it was.  One file, no journal or lock (``cbers-srp fetch -o``, the GP cache); a
-    run's several files go through :class:`Staging`."""
+    run's several files go through :class:`Staging`.  ``mode``: the file's permission bits
+    (default: 0o666 less the umask; the GP cache's files are 0o600)."""
     folder, name = os.path.split(os.path.abspath(os.fspath(path)))
-    tmp = _temp_path(folder, name)
+    tmp = _temp_path(folder, name, mode)
     try:
         with open(tmp, "wb") as f:
             f.write(data)

@@ -629,8 +629,10 @@ def _add_fetch_command(sub) -> None:
             "Ask CelesTrak's GP query (gp.php?CATNR=N&FORMAT=json) for the current elements "
             "of NORAD catalogue number N and write its answer, an OMM in JSON, to FILE or to "
             "standard output. Answers are cached for 2 hours under $XDG_CACHE_HOME/cbers-srp "
-            "(default ~/.cache/cbers-srp), as CelesTrak asks: no object is queried more often. "
-            "CBERS_SRP_GP_URL replaces the base URL https://celestrak.org/NORAD/elements/gp.php.",
+            "(default ~/.cache/cbers-srp), as CelesTrak asks: no object is queried more often, "
+            "not even after a failure; redirects are not followed. A call takes at most 60 s "
+            "(CBERS_SRP_FETCH_TIMEOUT_S). CBERS_SRP_GP_URL replaces the base URL "
+            "https://celestrak.org/NORAD/elements/gp.php.",
             79),
         epilog=f"example:\n  {PROG} fetch 44883 -o cbers4a.json\n"
                f"  {PROG} simulate --tle cbers4a.json --out results/\n"
@@ -638,31 +640,56 @@ def _add_fetch_command(sub) -> None:
     f.add_argument("norad", metavar="NORAD", type=_norad_number,
                    help="NORAD catalogue number (1-999999999)")
     f.add_argument("-o", "--output", metavar="FILE", type=pathlib.Path, default=None,
-                   help="write the answer to FILE (replaced whole when complete); default: "
+                   help="write the object asked for to FILE, a regular file (replaced whole "
+                        "when complete; a folder, device, FIFO or socket is refused); default: "
                         "standard output")
     f.set_defaults(func=_fetch)
 
 
+def _check_output(out) -> None:
+    """-o names a regular file or none yet: a folder, a device (/dev/null, /dev/full), a FIFO
+    or a socket is refused and left as it is (the rename would replace it)."""
+    import stat
+
+    try:
+        mode = os.stat(out).st_mode
+    except FileNotFoundError:
+        return
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
+        raise CliError(f"-o {_display(out)}: cannot write the file "
+                       f"({getattr(exc, 'strerror', None) or exc})") from None
+    for test, what in ((stat.S_ISDIR, "a folder"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            raise CliError(f"-o {_display(out)}: is {what}, not a file; give the path of a "
+                           "file to write (it is replaced whole)")
+
+
 def _fetch(args, stdout, stderr) -> int:
     from .catalogue import read_tles, select_tle
-    from .celestrak import FetchError, fetch_gp
+    from .celestrak import FetchError, fetch_gp, object_json
 
     _need_stdout(stdout, "the answer" if args.output is None else "the summary line")
+    out = args.output
+    if out is not None:
+        _check_output(out)  # before the query: a refused -o spends none of the 2 hours
     try:
         got = fetch_gp(args.norad)
     except FetchError as exc:
         raise CliError(f"fetch {args.norad}: {exc}") from None
-    tle = select_tle(read_tles(got.text), args.norad)
-    text = got.text if got.text.endswith("\n") else got.text + "\n"
-    if args.output is None:
+    text = object_json(got.text, args.norad)  # the one object asked for: no --sat needed
+    tle = select_tle(read_tles(text), args.norad)
+    text = text if text.endswith("\n") else text + "\n"
+    if out is None:
         _write_stdout(stdout, text, "the answer", "send stdout to a file, or use -o FILE")
         return 0
-    out = args.output
+    _check_output(out)
     try:
         replace_file(out, text.encode("utf-8"))
     except OSError as exc:
         raise CliError(f"-o {_display(out)}: cannot write the file ({exc.strerror or exc})") from None
-    _write_stdout(stdout, f"{PROG} fetch: wrote {out}: {tle.name or '(no name)'} "
+    _write_stdout(stdout, f"{PROG} fetch: wrote {_display(out, 1000)}: {tle.name or '(no name)'} "
                   f"(NORAD {tle.norad_id}), epoch {tle.epoch:%Y-%m-%d %H:%M:%S} UTC, from "
                   f"{got.describe()}\n", "the summary line", f"{_display(out)} is written")
     return 0

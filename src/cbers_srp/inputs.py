@@ -26,6 +26,7 @@ import stat
 import sys
 import zlib
 
+from ._validate import env_seconds
 from .element_errors import TleError, TleFileNotFoundError
 
 __all__ = ["Input", "read_input", "TleSourceTypeError", "MAX_INPUT_BYTES", "READ_TIMEOUT_S",
@@ -82,13 +83,13 @@ def is_text(source: str) -> bool:
     return s.startswith("1 ") or s.startswith(_OMM_STARTS)
 
 
-def _timeout_s() -> float:
-    raw = os.environ.get("CBERS_SRP_READ_TIMEOUT_S", "").strip()
+def _timeout_s(path: str) -> float:
+    # At most a day: poll() takes whole milliseconds that fit in a C int (inf and 1e300 gave
+    # OverflowError).
     try:
-        t = float(raw) if raw else READ_TIMEOUT_S
-    except ValueError:
-        t = READ_TIMEOUT_S
-    return t if t > 0 else READ_TIMEOUT_S
+        return env_seconds("CBERS_SRP_READ_TIMEOUT_S", READ_TIMEOUT_S, 86400.0)
+    except ValueError as exc:
+        raise TleError(str(exc), path=path) from None
 
 
 def _too_big(path):
@@ -99,7 +100,7 @@ def _too_big(path):
 def _read_stream(fd: int, path: str) -> bytes:
     """Everything a pipe or FIFO delivers until its writer closes it; a silence of more than
     the timeout (no writer yet, or a writer that stopped) is a TleError."""
-    timeout = _timeout_s()
+    timeout = _timeout_s(path)
     poller = select.poll()
     poller.register(fd, select.POLLIN | select.POLLHUP | select.POLLERR)
     chunks: list[bytes] = []
