@@ -322,9 +322,13 @@ def test_four_fetches_at_once_make_one_request(server):
 
 
 def test_a_cache_folder_others_can_write_is_not_used(server, monkeypatch, tmp_path):
-    got = fetch_gp(44883)
+    old = os.umask(0o002)  # a umask that lets the group write (Debian's user groups)
+    try:
+        got = fetch_gp(44883)
+    finally:
+        os.umask(old)
     folder = got.path.parent
-    assert folder.stat().st_mode & 0o777 == 0o700
+    assert folder.stat().st_mode & 0o777 == 0o700 and folder.parent.stat().st_mode & 0o777 == 0o700
     assert all(p.stat().st_mode & 0o077 == 0 for p in folder.iterdir())  # 0600 files
     for where in (folder, folder.parent):
         mode = where.stat().st_mode & 0o777
@@ -478,3 +482,20 @@ def test_https_is_verified(monkeypatch, tmp_path):
         got = fetch_gp(44883, now=later)
         assert got.text == (DATA / "CATNR-44883.json").read_text().strip()
         assert got.url.startswith("https://127.0.0.1:") and sum(server.hits.values()) == 1
+
+
+def test_a_damaged_cache_record_never_leads_elsewhere(server, capsys, tmp_path):
+    got = fetch_gp(44883)
+    other = fetch_gp(512345)
+    meta = next(got.path.parent.glob("gp-44883-*.meta.json"))
+    record = json.loads(meta.read_text())
+    for bad in (other.path.name, "/etc/passwd", "../../passwd"):
+        meta.write_text(json.dumps({**record, "file": bad}))
+        rc, out, err = run(["fetch", "44883"], capsys)
+        assert rc == 2 and "is damaged (not a cached answer's name)" in _one_line(err)
+    # A file name is taken as a name in the cache folder, never as a path elsewhere.
+    meta.write_text(json.dumps({**record, "file": f"../../../gp/{got.path.name}"}))
+    assert fetch_gp(44883).path == got.path
+    meta.write_text("{not json")  # an unreadable record: asked again, and written anew
+    assert not fetch_gp(44883).from_cache and json.loads(meta.read_text())["status"] == 200
+    assert sum(server.hits.values()) == 3

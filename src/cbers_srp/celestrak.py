@@ -295,8 +295,9 @@ class _Cache:
     def open_lock(self) -> int:
         """The lock file's descriptor, once the folder is known to be the user's alone."""
         try:
-            self.dir.mkdir(parents=True, exist_ok=True, mode=0o700)
-            for folder in (self.dir.parent, self.dir):
+            self.dir.parent.parent.mkdir(parents=True, exist_ok=True)
+            for folder in (self.dir.parent, self.dir):  # ours: 0700 whatever the umask
+                folder.mkdir(exist_ok=True, mode=0o700)
                 _check_private(folder, os.stat(folder), "folder")
             fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC,
                          0o600)
@@ -348,12 +349,13 @@ class _Cache:
             raise _unwritable(self.dir, exc) from None
 
 
-def _answer_text(path: Path, url: str) -> str:
+def _answer_text(path: Path, url: str, norad: int | None = None) -> str:
     """The text of a cached answer, checked against its name (the sha256 of its content)
-    and as OMM JSON of its object; ValueError saying what is wrong."""
+    and as OMM JSON of its object (``norad``, when given, must be that object); ValueError
+    saying what is wrong."""
     m = _ANSWER_NAME.fullmatch(path.name)
-    if m is None:
-        raise ValueError("not the name of a cached GP answer (gp-N-<hash>.json)")
+    if m is None or (norad is not None and int(m.group(1)) != norad):
+        raise ValueError("not a cached answer's name")
     try:
         body = _read_private(path, _MAX_ANSWER_BYTES)
     except _Unsafe:
@@ -364,8 +366,8 @@ def _answer_text(path: Path, url: str) -> str:
         raise ValueError("content not matching its name")
     try:
         return _check_answer(body, int(m.group(1)), url)
-    except FetchError as exc:
-        raise ValueError(str(exc)) from None
+    except FetchError:
+        raise ValueError(f"not OMM JSON of NORAD {m.group(1)}") from None
 
 
 def load_answer(path) -> Fetched:
@@ -396,9 +398,9 @@ def _from_cache(cache: _Cache, max_age_s: float, now) -> Fetched | None:
     again = _when(m["at"] + _dt.timedelta(seconds=max_age_s), now)
     rule = f"CelesTrak asks for {max_age_s / 3600:g} h between queries"
     if m.get("status") == 200 and m.get("file"):
-        path = cache.dir / str(m["file"])
+        path = cache.dir / os.path.basename(str(m["file"]))  # a name, never a path elsewhere
         try:
-            text = _answer_text(path, cache.url)
+            text = _answer_text(path, cache.url, cache.norad)
         except ValueError as exc:
             raise FetchError(_fit(f"the cached answer \0 is damaged ({_short(exc, 30)}); "
                                   f"replaced by the query after {again} UTC; meanwhile use --tle "
