@@ -7,7 +7,7 @@ so that one server plays every case:
 
 * ``/ok/...`` normal; ``/status/503/...`` that HTTP status; ``/empty/...`` an empty 200;
   ``/html/...`` a 200 web page; ``/several/...`` a 200 holding the records of 512345 and of
-  44883 (whatever is asked);
+  44883 (whatever is asked); ``/deep/...`` a 200 of JSON lists nested 200,000 deep;
 * ``/redirect/...`` a 302 to the same query on another host name (``localhost``);
   ``/loop/...`` a 302 to itself;
 * ``/raw/<kind>/...`` the bytes of :data:`RAW` [kind] as the whole reply, then the connection
@@ -69,6 +69,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             return self._send(200, b"<html><body>maintenance</body></html>\n", "text/html")
         if mode == "several":
             return self._send(200, several(), "application/json")
+        if mode == "deep":  # JSON nested deeper than Python's stack
+            return self._send(200, b"[" * 200_000 + b"]" * 200_000, "application/json")
         answer = DATA / f"CATNR-{catnr}.json"
         if answer.is_file() and query.get("FORMAT") == ["json"]:
             return self._send(200, answer.read_bytes(), "application/json")

@@ -77,6 +77,7 @@ def test_the_cached_answer_is_never_rewritten(server):
     ("status/403", "HTTP 403"),
     ("empty", "HTTP 200 with an empty answer"),
     ("html", "HTTP 200 but the answer is not OMM JSON (it starts '<html>"),
+    ("deep", "HTTP 200 but the answer is not OMM JSON (it starts '[[[["),
 ])
 def test_a_bad_answer_stops_with_the_status_and_the_url_and_is_not_retried(server, monkeypatch,
                                                                           mode, words):
@@ -499,3 +500,14 @@ def test_a_damaged_cache_record_never_leads_elsewhere(server, capsys, tmp_path):
     meta.write_text("{not json")  # an unreadable record: asked again, and written anew
     assert not fetch_gp(44883).from_cache and json.loads(meta.read_text())["status"] == 200
     assert sum(server.hits.values()) == 3
+
+
+def test_no_home_folder_is_one_line(monkeypatch, capsys):
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+
+    def no_home():
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(Path, "home", no_home)
+    rc, out, err = run(["fetch", "44883"], capsys)
+    assert rc == 2 and "set XDG_CACHE_HOME to a folder of yours" in _one_line(err)

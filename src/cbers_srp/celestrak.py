@@ -172,10 +172,15 @@ def gp_url(norad_id) -> str:
 
 
 def cache_dir() -> Path:
-    """``$XDG_CACHE_HOME/cbers-srp/gp``, or ``~/.cache/cbers-srp/gp``."""
+    """``$XDG_CACHE_HOME/cbers-srp/gp`` (an absolute path), or ``~/.cache/cbers-srp/gp``."""
     root = os.environ.get("XDG_CACHE_HOME", "").strip()
-    base = Path(root) if root and os.path.isabs(root) else Path.home() / ".cache"
-    return base / "cbers-srp" / "gp"
+    if root and os.path.isabs(root):
+        return Path(root) / "cbers-srp" / "gp"
+    try:
+        return Path.home() / ".cache" / "cbers-srp" / "gp"
+    except (RuntimeError, KeyError):  # no HOME and no password entry
+        raise FetchError("no home folder for the cache of GP answers: set XDG_CACHE_HOME to a "
+                         "folder of yours") from None
 
 
 def _now() -> _dt.datetime:
@@ -199,7 +204,7 @@ def _check_answer(body: bytes, norad: int, url: str) -> str:
                               url))
     try:
         items, mine = _records(text, norad)
-    except ValueError:
+    except (ValueError, RecursionError):  # RecursionError: [[[[... nested past Python's stack
         first = _short(text.splitlines()[0], 30)
         raise FetchError(_fit(f"\0: HTTP 200 but the answer is not OMM JSON (it starts "
                               f"'{first}'); no elements for NORAD {norad}", url)) from None
