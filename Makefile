@@ -11,15 +11,21 @@
 # versions.  The default Python's environment is .venv; PYTHON=... given on the command line or
 # in the environment gets .venv-X.Y, so that several live side by side.
 
+# A value given on the command line is data: shq quotes it for the shell (single quotes, each '
+# as '\''), and $(value X) takes it as typed, so make expands no $ in it.
+shq = '$(subst ','\'',$(1))'
+
 PYTHON ?= $(shell command -v python3.11 >/dev/null 2>&1 && python3.11 -c '' 2>/dev/null \
                   && echo python3.11 || echo python3)
-PY     := $(shell p='$(PYTHON)'; if "$$p" -c '' >/dev/null 2>&1; then command -v "$$p" || echo "$$p"; \
+# PYTHON as typed (the default is the $(shell ...) above, expanded).
+PYTHON_TYPED := $(if $(filter command line environment,$(origin PYTHON)),$(value PYTHON),$(PYTHON))
+PY     := $(shell p=$(call shq,$(PYTHON_TYPED)); if "$$p" -c '' >/dev/null 2>&1; then command -v "$$p" || echo "$$p"; \
             elif command -v pyenv >/dev/null 2>&1; then \
               for v in $$(pyenv versions --bare 2>/dev/null); do \
                 c="$$(pyenv root)/versions/$$v/bin/$$(basename "$$p")"; \
                 if [ -x "$$c" ] && "$$c" -c '' >/dev/null 2>&1; then echo "$$c"; break; fi; \
               done; fi)
-PYVER  := $(shell $(PY) -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)
+PYVER  := $(shell $(call shq,$(PY)) -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)
 ifneq ($(filter command line environment,$(origin PYTHON)),)
 VENV   ?= .venv-$(PYVER)
 else
@@ -36,14 +42,25 @@ NORAD  ?=
 FAST   ?=
 FUZZ_RUNS ?= 200000
 
+# The book's inputs reach book/build.py, book/pdf.py and JupyterLab as environment variables,
+# verbatim: no shell parses them, make expands no $ in them (make book SAT='"; touch x; "'
+# looks for a satellite of that name; TLE='in/$sat.tle' is that file).
+# make itself would export a variable given on its command line, expanded ($(shell ...) run):
+# these four go as CBERS_SRP_* only.
+unexport TLE SAT NORAD FAST
+book pdf lab: export CBERS_SRP_TLE = $(value TLE)
+book pdf lab: export CBERS_SRP_SAT = $(value SAT)
+book pdf lab: export CBERS_SRP_NORAD = $(value NORAD)
+book pdf lab: export CBERS_SRP_FAST = $(value FAST)
+
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
 .PHONY: venv test book pdf lab bench fuzz clean
 
 $(STAMP): $(LOCK) pyproject.toml
-	@test -n "$(PY)" || { echo "make: cannot run PYTHON=$(PYTHON) (not on PATH, nor among pyenv's versions)" >&2; exit 2; }
-	@$(PY) -c 'import sys; sys.version_info >= (3, 11) or sys.exit("make: Python 3.11 or newer is needed (3.11-3.13 are tested); PYTHON=$(PYTHON) is " + sys.version.split()[0])'
-	$(PY) -m venv $(VENV)
+	@test -n $(call shq,$(PY)) || { printf 'make: cannot run PYTHON=%s (not on PATH, nor among pyenv'"'"'s versions)\n' $(call shq,$(PYTHON_TYPED)) >&2; exit 2; }
+	@$(call shq,$(PY)) -c 'import sys; sys.version_info >= (3, 11) or sys.exit("make: Python 3.11 or newer is needed (3.11-3.13 are tested); PYTHON=" + sys.argv[1] + " is " + sys.version.split()[0])' $(call shq,$(PYTHON_TYPED))
+	$(call shq,$(PY)) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade "pip==26.3"
 	$(BIN)/python -m pip install --quiet --no-deps -r $(LOCK)
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
@@ -59,16 +76,13 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 book: $(STAMP)
-	CBERS_SRP_TLE="$(TLE)" CBERS_SRP_SAT="$(SAT)" CBERS_SRP_NORAD="$(NORAD)" \
-	  CBERS_SRP_FAST="$(FAST)" $(BIN)/python book/build.py
+	$(BIN)/python book/build.py
 
 pdf: $(STAMP)
-	CBERS_SRP_TLE="$(TLE)" CBERS_SRP_SAT="$(SAT)" CBERS_SRP_NORAD="$(NORAD)" \
-	  CBERS_SRP_FAST="$(FAST)" $(BIN)/python book/pdf.py
+	$(BIN)/python book/pdf.py
 
 lab: $(STAMP)
-	CBERS_SRP_TLE="$(TLE)" CBERS_SRP_SAT="$(SAT)" CBERS_SRP_NORAD="$(NORAD)" \
-	  $(BIN)/jupyter lab notebooks/
+	$(BIN)/jupyter lab notebooks/
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from cbers_srp import bookconfig
+from cbers_srp.textsafe import myst_text
 from cbers_srp.tle import DEFAULT_TLE_PATH, REAL_TLE_PATHS, TleError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,7 +25,8 @@ def test_default_is_the_tle_rebuilt_from_table_6_1():
     t = bookconfig.book_tle()
     assert t.norad_id == 44883 and "TABLE 6.1" in t.name and bookconfig.is_cbers4a(t)
     line = bookconfig.built_for(t)
-    assert "rebuilt from the report's Table 6.1" in line and "not CBERS-4A's" not in line
+    assert line == f"Built for {myst_text(bookconfig.describe(t))}."
+    assert "rebuilt from the report's Table 6.1" in bookconfig.describe(t)
     assert "epoch 2021-01-31 00:00:00 UTC" in bookconfig.describe(t)
 
 
@@ -40,8 +42,12 @@ def test_another_satellite_gets_the_warning(monkeypatch):
     t = bookconfig.book_tle()
     assert t.norad_id == 40336 and not bookconfig.is_cbers4a(t)
     line = bookconfig.built_for(t)
-    assert line.startswith(f"Built for {t.name.strip()} (NORAD 40336)")
-    assert "**These elements are not CBERS-4A's.**" in line and str(REAL_TLE_PATHS["cbers4"]) in line
+    assert line.startswith(f"Built for {myst_text(t.name.strip())} \\(NORAD 40336\\)")
+    assert "**These elements are not CBERS-4A's.**" in line
+    # The file as the project names it, never the builder's disk (issue 22 point 7).
+    shown = REAL_TLE_PATHS["cbers4"].relative_to(ROOT).as_posix()
+    assert bookconfig.describe(t).endswith(f"from the TLE file {shown}")
+    assert str(ROOT) not in line
 
 
 def test_sat_picks_one_of_several(monkeypatch):
@@ -58,3 +64,15 @@ def test_fast_mode_follows_its_variable(monkeypatch):
     assert not bookconfig.fast_mode()
     monkeypatch.setenv("CBERS_SRP_FAST", "1")
     assert bookconfig.fast_mode()
+
+
+def test_a_file_outside_the_project_is_shown_by_its_name_only(monkeypatch, tmp_path):
+    """Issue 22 point 7: no page names a folder of the builder's disk."""
+    f = tmp_path / "deep" / "my elements.tle"
+    f.parent.mkdir()
+    f.write_text(REAL_TLE_PATHS["cbers4"].read_text())
+    monkeypatch.setenv("CBERS_SRP_TLE", str(f))
+    t = bookconfig.book_tle()
+    assert bookconfig.describe(t).endswith("from the TLE file my elements.tle")
+    assert str(tmp_path) not in bookconfig.built_for(t)
+    assert bookconfig.shown_path(ROOT / "book" / "intro.md") == "book/intro.md"

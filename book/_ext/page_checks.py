@@ -343,4 +343,104 @@ def check_book(html: Path) -> list[str]:
             problems.append(f"a source map is shipped: {p.relative_to(html)}")
         elif p.suffix in (".js", ".css") and b"sourceMappingURL" in p.read_bytes():
             problems.append(f"{p.relative_to(html)} points at a source map")
+    problems += book_script_problems(html)
     return problems
+
+
+# --- scripts the book did not put there (issue 23 item 1) -----------------------------------
+# A name is data, escaped wherever it lands; this check is the net under that: any executable
+# <script> or on* event-handler attribute in a built page that is not one of the book's own
+# fails the build.  The book's own: scripts loaded from the book's files (a relative src),
+# data blocks (JSON, Thebe's configuration), the inline scripts Sphinx and the theme write
+# (matched whole, below) and cbers_srp.interactive's figure script.
+
+_DATA_SCRIPT_TYPES = {"application/json", "text/x-thebe-config"}
+# The theme's buttons (sphinx-book-theme: print, full screen), the only handlers it writes.
+_BOOK_HANDLERS = {("button", "onclick", "window.print()"), ("button", "onclick", "toggleFullScreen()")}
+_BOOK_INLINE_SCRIPTS = [re.compile(p, re.S) for p in (
+    r"document\.documentElement\.dataset\.mode = localStorage\.getItem\(\"mode\"\) \|\| \"\"; "
+    r"document\.documentElement\.dataset\.theme = localStorage\.getItem\(\"theme\"\) \|\| \"\";",
+    r"let toggleHint(Show|Hide) = 'Click to (show|hide)';",
+    r"let toggleOpenOnPrint = '(true|false)';",
+    r"var togglebuttonSelector = '[.\w, -]+';",
+    r"window\.MathJax = \{[^<>]*\}",
+    r"DOCUMENTATION_OPTIONS\.pagename = '[\w/.-]+';",
+    r"DOCUMENTATION_OPTIONS\.search_as_you_type = (true|false);",
+    r"kernelName = '\w+'",
+    r"// Activate the search field on page load let searchInput = document\.querySelector\("
+    r"\"form\.bd-search input\"\); if \(searchInput\) \{ searchInput\.focus\(\); "
+    r"searchInput\.select\(\); console\.log\(\"\[PST\]: Set focus on search field\.\"\); \}",
+)]
+
+
+def _book_figure_script(body: str) -> bool:
+    """True for cbers_srp.interactive's script of one turnable figure (its template, one id)."""
+    from cbers_srp.interactive import HTML_CLASS, figure_script
+
+    m = re.match(rf"\(function \(\) \{{\s*var id = \"({HTML_CLASS}-[0-9a-f]{{12}})\";", body)
+    return m is not None and body.strip() == figure_script(m.group(1)).strip()
+
+
+def _foreign_script(attrs: dict, body: str) -> bool:
+    src = attrs.get("src")
+    if src is not None:
+        return re.match(r"^([a-zA-Z][\w+.-]*:|//)", src.strip()) is not None  # not a book file
+    if (attrs.get("type") or "").strip().lower() in _DATA_SCRIPT_TYPES:
+        return False
+    flat = " ".join(body.split())
+    if any(p.fullmatch(flat) for p in _BOOK_INLINE_SCRIPTS):
+        return False
+    return not _book_figure_script(body)
+
+
+def script_problems(page_html: str, where: str) -> list[str]:
+    """The executable ``<script>`` elements and ``on*=`` event-handler attributes of one
+    page's HTML that the book did not put there, one problem each, naming ``where``."""
+    from html.parser import HTMLParser
+
+    problems: list[str] = []
+
+    class _Scan(HTMLParser):
+        def __init__(self):
+            super().__init__(convert_charrefs=True)
+            self.script: dict | None = None
+            self.body: list[str] = []
+
+        def handle_starttag(self, tag, attrs):
+            for name, value in attrs:
+                if name.lower().startswith("on") and (tag, name, value) not in _BOOK_HANDLERS:
+                    problems.append(f"{where}: an event-handler attribute the book did not "
+                                    f"write: <{tag} {name}={(value or '')[:40]!r}>")
+            if tag == "script":
+                self.script, self.body = {k.lower(): v or "" for k, v in attrs}, []
+
+        def handle_data(self, data):
+            if self.script is not None:
+                self.body.append(data)
+
+        def handle_endtag(self, tag):
+            if tag == "script" and self.script is not None:
+                body = "".join(self.body)
+                if _foreign_script(self.script, body):
+                    problems.append(f"{where}: a <script> the book did not write: "
+                                    f"{' '.join(body.split())[:60]!r}")
+                self.script = None
+
+    scan = _Scan()
+    scan.feed(page_html)
+    scan.close()
+    return problems
+
+
+def book_script_problems(html: Path) -> list[str]:
+    """:func:`script_problems` of every HTML page of the built book in ``html`` (the index
+    and the search page too)."""
+    html = Path(html)
+    out: list[str] = []
+    for p in sorted(html.rglob("*.html")):
+        if p.relative_to(html).parts[0] not in ("_static", "_sources"):
+            out += script_problems(p.read_text(encoding="utf-8"), str(p.relative_to(html)))
+    return out
+
+
+__all__ += ["script_problems", "book_script_problems"]

@@ -45,6 +45,7 @@ import os
 import re
 import signal
 import socket
+import stat
 import tempfile
 import threading
 import time
@@ -55,7 +56,8 @@ except ImportError:  # pragma: no cover - Windows: the O_EXCL lock file below
     fcntl = None  # type: ignore[assignment]
 
 __all__ = ["TEMP_RE", "LOCK_NAME", "MANIFEST_NAME", "JOURNAL_NAME", "Staging", "FolderLock",
-           "FolderBusyError", "atomic_open", "replace_file", "is_temporary", "read_manifest",
+           "FolderBusyError", "UnsafeLockError", "atomic_open", "replace_file", "is_temporary",
+           "read_manifest",
            "recover", "remove_stale_temporaries"]
 
 TEMP_RE = re.compile(r"^\.(?P<final>.+)\.cbers-srp-(?P<pid>\d+)-[A-Za-z0-9_]+\.tmp$")
@@ -179,6 +181,16 @@ def remove_stale_temporaries(folder) -> list[str]:
 # --------------------------------------------------------------------------- the lock
 
 
+class UnsafeLockError(OSError):
+    """The folder's lock file is not one this program can use safely (a symbolic link, a
+    hard link, not a regular file): nothing is written through it, nothing is removed."""
+
+    def __init__(self, path: str, what: str):
+        super().__init__(errno.EEXIST, f"its lock file {os.path.basename(path)} {what}; "
+                         "remove it if no run is using the folder")
+        self.filename = path
+
+
 class FolderBusyError(RuntimeError):
     """Another run holds the folder's lock.  ``holder``: what its lock file says of it
     (``"pid 4711 on host x, started 2021-01-31T06:00:00Z"``), ``folder``: the folder."""
@@ -216,7 +228,7 @@ class FolderLock:
         if fcntl is None:  # pragma: no cover - no flock: an O_EXCL file with a live pid
             return self._acquire_exclusive_file()
         for _ in range(20):
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+            fd = self._open_lock_file()
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError as exc:
@@ -230,7 +242,7 @@ class FolderLock:
             # we opened it: then a third run may lock a new file at the path.  Only a lock on
             # the file that is at the path now counts.
             try:
-                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+                same = os.path.samestat(os.fstat(fd), os.lstat(self.path))
             except OSError:
                 same = False
             if not same:
@@ -246,6 +258,29 @@ class FolderLock:
             self._fd = fd
             return self
         raise FolderBusyError(self.folder, "its lock file keeps being replaced")  # pragma: no cover
+
+    def _open_lock_file(self) -> int:
+        """The lock file, opened read-write without following a symbolic link: made new
+        (``O_CREAT | O_EXCL``), else the one a run before left (a killed run's), which must be
+        a regular file with no other name (a hard link to a file of the user's would be
+        truncated) -- anything else is :class:`UnsafeLockError`."""
+        flags = os.O_RDWR | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOFOLLOW", 0)
+        try:
+            return os.open(self.path, flags | os.O_CREAT | os.O_EXCL, 0o644)
+        except FileExistsError:
+            pass
+        try:
+            fd = os.open(self.path, flags | getattr(os, "O_NONBLOCK", 0))
+        except OSError as exc:
+            if exc.errno == errno.ELOOP or os.path.islink(self.path):
+                raise UnsafeLockError(self.path, "is a symbolic link") from None
+            raise
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode) or st.st_nlink != 1:
+            os.close(fd)
+            raise UnsafeLockError(self.path, "is not a regular file" if not stat.S_ISREG(st.st_mode)
+                                  else f"has {st.st_nlink} names (a hard link)")
+        return fd
 
     def _holder_text(self, fd) -> str:
         # The holder writes its line just after it locks: give it a moment.
@@ -265,7 +300,8 @@ class FolderLock:
     def _acquire_exclusive_file(self):  # pragma: no cover - platforms without fcntl
         for _ in range(2):
             try:
-                fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+                fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL
+                             | getattr(os, "O_NOFOLLOW", 0), 0o644)
             except FileExistsError:
                 try:
                     with open(self.path, encoding="utf-8", errors="replace") as f:
@@ -288,8 +324,9 @@ class FolderLock:
             return
         fd, self._fd = self._fd, None
         try:
-            # Removed while still locked, and only if it is still our file.
-            if os.path.samestat(os.fstat(fd), os.stat(self.path)):
+            # Removed while still locked, and only if it is still our file (lstat: a symbolic
+            # link put at the path meanwhile is not followed, nor removed).
+            if os.path.samestat(os.fstat(fd), os.lstat(self.path)):
                 os.remove(self.path)
         except OSError:
             pass

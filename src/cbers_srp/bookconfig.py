@@ -27,9 +27,10 @@ import os
 from pathlib import Path
 
 from . import tle as _tle
+from .textsafe import myst_text
 
 __all__ = ["CBERS4A_NORAD_ID", "tle_path", "norad", "book_tle", "is_default", "is_cbers4a",
-           "fast_mode", "describe", "built_for"]
+           "fast_mode", "describe", "built_for", "shown_path"]
 
 CBERS4A_NORAD_ID = 44883
 
@@ -115,7 +116,19 @@ def _origin(t: _tle.Tle) -> str:
         return "the TLE rebuilt from the report's Table 6.1 (the report's own TLE is lost)"
     fmt = t.source_format or "TLE"
     kind = "TLE" if fmt == "TLE" else f"OMM ({fmt.split()[-1]})"
-    return f"the {kind} file {src}"
+    return f"the {kind} file {shown_path(src)}"
+
+
+def shown_path(path) -> str:
+    """``path`` as a page or a build record shows it: relative to the project's root when
+    it is under it, else the file's name, so no page names a folder of the builder's disk
+    (issue 22 point 7)."""
+    p = Path(path)
+    root = Path(__file__).resolve().parents[2]
+    try:
+        return p.resolve().relative_to(root).as_posix()
+    except (ValueError, OSError):
+        return p.name
 
 
 def describe(t: _tle.Tle) -> str:
@@ -127,8 +140,10 @@ def describe(t: _tle.Tle) -> str:
 
 def built_for(t: _tle.Tle) -> str:
     """The Markdown line each chapter opens with: which elements it was built for and, when
-    the satellite is not CBERS-4A, the warning that the CBERS-4A models do not hold for it."""
-    line = f"Built for {describe(t)}."
+    the satellite is not CBERS-4A, the warning that the CBERS-4A models do not hold for it.
+    The description (the name, the file's name) is data: escaped by :func:`myst_text`, so
+    it shows literally whatever markup it holds."""
+    line = f"Built for {myst_text(describe(t))}."
     if not is_cbers4a(t):
         line += ("\n\n**These elements are not CBERS-4A's.** The Fuming & Kuga torque model "
                  "(Eq. 5.12-5.14) and the CBERS-4A facet model hold only for CBERS-4A; where "

@@ -76,6 +76,7 @@ from ._validate import decimal_text, whole_text
 from .atomic import (FolderBusyError, FolderLock, Staging, read_manifest, recover,
                      remove_stale_temporaries, replace_file)
 from .orbit import MAX_SPAN_DAYS, PropagationError, PropagationRangeWarning, utc_of_seconds
+from .textsafe import csv_cell, terminal_text
 from .tle import DEFAULT_TLE_PATH, TleError
 
 __all__ = ["main", "build_parser", "CliError", "OUTPUT_FILES", "FIGURES"]
@@ -280,6 +281,7 @@ def _display(path, most: int = 60) -> str:
     (the end kept), so that a message stays one line under 200 characters."""
     text = _printable(os.fsdecode(path) if isinstance(path, (str, bytes, os.PathLike))
                       else str(path))
+    text = terminal_text(text)
     return text if len(text) <= most else "..." + text[3 - most:]
 
 
@@ -588,7 +590,7 @@ def _load(args, stderr=None):
     tle = _choose(tles, args, shown)
     if tles.errors or notes:
         stream = sys.stderr if stderr is None else stderr
-        stream.write(_skip_warning(tles, notes, tle))
+        stream.write(terminal_text(_skip_warning(tles, notes, tle).rstrip("\n")) + "\n")
         stream.flush()
     origin = ("the default TLE, rebuilt from the report's Table 6.1 (not a real TLE; the "
               "report's own is lost)" if args.tle is None else describe_source(tles))
@@ -841,7 +843,8 @@ def _write_key_value(st, name, rows):
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(("key", "value"))
     for k, v in rows:
-        w.writerow((k, _cell(v)))
+        # Text from the input (the name, the designator, the source) is no formula.
+        w.writerow((k, csv_cell(v) if isinstance(v, str) else _cell(v)))
     with st.open(name) as f:
         f.write(buf.getvalue())
 
@@ -982,7 +985,7 @@ def _simulate_locked(args, stdout, stderr, tle, origin, t_s, start64, span_s, wh
                 "written_utc": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")})
         lines = _summary_lines(args, tle, origin, name, cbers, start64, t_utc, what, stats, ecl,
                                st.names, removed)
-        _write_stdout(stdout, "".join(line + "\n" for line in lines), "the summary",
+        _write_stdout(stdout, "".join(terminal_text(line) + "\n" for line in lines), "the summary",
                       f"nothing is kept in {_display(out_dir)}; send stdout to a file or /dev/null")
         try:
             st.commit()  # a signal that comes now takes effect when it is done
@@ -1178,7 +1181,8 @@ def _error_line(stderr, message) -> int:
         full = str(message.path)
         room = MAX_LINE - len(f"{PROG}: error: ") - (len(text) - len(full))
         text = text.replace(full, _display(message.path, max(20, min(40, room))), 1)
-    line = f"{PROG}: error: {text}"
+    # A name or a value from the input may hold controls (ESC, CR): shown as escapes.
+    line = f"{PROG}: error: {terminal_text(text)}"
     if len(line) > MAX_LINE:  # a library's message with long values: keep both ends
         line = line[:120] + " ... " + line[len(line) - (MAX_LINE - 125):]
     _end_progress_line(stderr)

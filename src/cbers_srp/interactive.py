@@ -43,7 +43,7 @@ from .spacecraft import Spacecraft, cbers4a
 from .tle import _as_tle
 
 __all__ = ["Turnable", "orbit_figure", "frames_figure", "spacecraft_figure", "PLOTLY_CONFIG",
-           "HTML_CLASS"]
+           "HTML_CLASS", "figure_script"]
 
 # The class that marks a figure in the page: book/_ext/plotly_assets.py looks for it to
 # decide which pages load plotly.js, and tests/test_book_browser.py to find the figures.
@@ -68,6 +68,12 @@ _SCRIPT = """(function () {
   }
   if (!draw()) window.addEventListener('load', draw);
 })();"""
+
+
+def figure_script(div_id: str) -> str:
+    """The inline script of the figure whose ``<div>`` has ``div_id`` (the page checks tell
+    the book's own scripts from any other by it)."""
+    return _SCRIPT % {"id": json.dumps(div_id)}
 
 
 class Turnable:
@@ -115,7 +121,7 @@ class Turnable:
                 f'<img class="cbers-turnable-static" alt="{html.escape(self.alt)}" '
                 f'src="data:image/png;base64,{b64}"/>'
                 f'<script type="application/json" class="cbers-turnable-spec">{spec}</script>'
-                f'<script>{_SCRIPT % {"id": json.dumps(div_id)}}</script></div>')
+                f'<script>{figure_script(div_id)}</script></div>')
 
     def _repr_mimebundle_(self, include=None, exclude=None):
         spec = self.spec()
@@ -220,7 +226,9 @@ def _scene(title_x, title_y, title_z, **extra) -> dict:
 
 
 def _layout(fig: go.Figure, title: str, scene: dict, slider: dict) -> None:
-    fig.update_layout(title={"text": title, "font": {"size": 14}, "x": 0.01}, scene=scene, sliders=[slider],
+    # plotly.js reads a few HTML tags and entities in a title; the name in it is data.
+    text = html.escape(title, quote=False)
+    fig.update_layout(title={"text": text, "font": {"size": 14}, "x": 0.01}, scene=scene, sliders=[slider],
                       height=_HEIGHT_PX,
                       margin={"l": 0, "r": 0, "t": 70, "b": 0},
                       legend={"x": 0.0, "y": 1.0, "bgcolor": "rgba(255,255,255,0.6)"},

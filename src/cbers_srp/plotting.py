@@ -3,6 +3,11 @@
 Plotting imports the computing modules, never the other way round.  Each
 function takes arrays that the computing modules produced, draws on a given
 ``matplotlib`` Axes (or makes one) and returns it; none computes physics.
+
+A ``title`` is plain text, shown as written: it carries the satellite's name, which is data
+(``SAT $\\frac{1}{$`` must neither raise nor turn into math), so every title goes through
+:func:`cbers_srp.textsafe.mpl_text`; the axis labels this module writes itself may use
+mathtext.
 """
 
 from __future__ import annotations
@@ -11,6 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .constants import EARTH_RADIUS_KM
+from .textsafe import mpl_text
 from .torque_models import torque_model, torque_models
 
 __all__ = [
@@ -93,7 +99,7 @@ def plot_orbit_3d(r_eci_km, ax=None, title=None, label="orbit", earth=True, colo
     ax.scatter(*r[0], color="k", s=12, label="epoch")
     _eci_axes(ax, r)
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     ax.legend(loc="upper left", fontsize="small")
     return ax
 
@@ -141,7 +147,7 @@ def plot_ground_track(lat_deg, lon_deg, coastlines_xy, ax=None, title=None,
     ax.set_xlabel("longitude [deg]")
     ax.set_ylabel("geodetic latitude [deg]")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -162,7 +168,7 @@ def plot_triads(triads, ax=None, reach=1.3, title=None):
     ax.set_ylabel("Y")
     ax.set_zlabel("Z")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -193,7 +199,7 @@ def plot_newton_convergence(errors_rad, ax=None, title=None, floor=1e-16):
     ax.grid(True, which="both", linewidth=0.3)
     ax.legend(fontsize="small")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -241,7 +247,7 @@ def _plot_models(ax, history, x, models, column, ylabel, title, fk_label="Fuming
     if len(models) > 1:
         ax.legend(fontsize="small")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -275,7 +281,7 @@ def plot_torque_components(history, models=("fk",), x="t_s", title=None):
         if ax is not axes[-1]:
             ax.set_xlabel("")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(mpl_text(title))
     fig.tight_layout()
     return fig
 
@@ -299,7 +305,7 @@ def plot_shadow_and_torque(history, ax=None, title=None):
     lines2 = ax2.get_legend_handles_labels()
     ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize="small", loc="upper right")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -333,7 +339,7 @@ def plot_spacecraft_3d(polygons_m, ax=None, title=None, sun_body=None, axes_leng
     ax.set_zlabel("$z_b$ [m]")
     ax.invert_zaxis()  # nadir down
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -352,7 +358,7 @@ def plot_lines(x, ys, xlabel, ylabel, ax=None, title=None, styles=None, logy=Fal
     if note:
         ax.text(0.01, 0.02, note, transform=ax.transAxes, fontsize="small", color="0.3")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -387,7 +393,7 @@ def plot_environment_axes(history, torques=None, x="t_s", title=None,
     if x == "index":
         fig.autofmt_xdate()
     if title:
-        fig.suptitle(title)
+        fig.suptitle(mpl_text(title))
     fig.tight_layout()
     return fig
 
@@ -425,7 +431,7 @@ def plot_orbit_3d_time(r_eci_km, t_days, ax=None, title=None, earth=True, cmap="
     cb = ax.figure.colorbar(lc, ax=ax, shrink=0.6, pad=0.1)
     cb.set_label("days since the TLE epoch")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -448,7 +454,7 @@ def plot_node_drift(t_days, raan_deg, secular_deg, kepler_deg, ax=None, title=No
     ax.grid(True, linewidth=0.3)
     ax.legend(fontsize="small")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -461,7 +467,7 @@ def plot_position_difference(t_h, dr_km, ax=None, title=None, logy=False):
     ax.set_ylabel("|r_Kepler − r_SGP4| [km]")
     ax.grid(True, which="both", linewidth=0.3)
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -484,7 +490,7 @@ def plot_kepler_against_sgp4(orbits, dr_km, dN_Nm, sunlit, title=None, floor_Nm=
     for ax in axes:
         ax.grid(True, which="both", linewidth=0.3)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(mpl_text(title))
     fig.tight_layout()
     return fig
 
@@ -514,7 +520,7 @@ def plot_seasons(beta, orbits, daily, title=None):
         ax.grid(True, linewidth=0.3)
     fig.autofmt_xdate()
     if title:
-        fig.suptitle(title)
+        fig.suptitle(mpl_text(title))
     fig.tight_layout()
     return fig
 
@@ -537,7 +543,7 @@ def plot_impulse_per_orbit(orbits, ax=None, title=None):
     ax.legend(fontsize="small")
     ax.figure.autofmt_xdate()
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax
 
 
@@ -559,7 +565,7 @@ def plot_body_and_inertial(t_s, torque_body_Nm, torque_inertial_Nm, title=None):
         ax.legend(fontsize="small", loc="upper right")
     axes[1].set_xlabel("time since the start [min]")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(mpl_text(title))
     fig.tight_layout()
     return fig
 
@@ -585,7 +591,7 @@ def plot_secular_cyclic(t_s, impulse_Nms, secular_Nms, cyclic_norms_Nms, title=N
     for ax in axes:
         ax.grid(True, linewidth=0.3)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(mpl_text(title))
     fig.tight_layout()
     return fig
 
@@ -615,7 +621,7 @@ def plot_wheel_momentum(table, prefixes=None, title=None):
         ax.legend(fontsize="small", ncol=4, loc="upper left")
     axes[-1, 0].set_xlabel("time since the start [h]")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(mpl_text(title))
     fig.tight_layout()
     return fig
 
@@ -635,5 +641,5 @@ def plot_dipole(t_s, dipoles_A_m2, limit_A_m2, ax=None, title=None):
     ax.grid(True, linewidth=0.3, which="both")
     ax.legend(fontsize="small")
     if title:
-        ax.set_title(title)
+        ax.set_title(mpl_text(title))
     return ax

@@ -13,7 +13,10 @@ and choose the words that a value supports:
 - :func:`claim` and :class:`ClaimError`: a sentence with fixed wording, checked in the
   build: it raises when the claim is false for the satellite at hand;
 - :func:`glue`: hand formatted texts to the page (myst-nb ``glue``), refusing NaN and
-  ``None``; :func:`satellite`: the satellite's name as a sentence writes it.
+  ``None``; :func:`satellite`: the satellite's name as a sentence writes it;
+- :func:`myst_text` (from :mod:`cbers_srp.textsafe`): a name or any text from the elements
+  as MyST inline text, shown literally (never parsed as Markdown, a role, math or HTML);
+  every name that enters a page's Markdown goes through it.
 
 Every function refuses NaN, infinities and NaT with a ``ValueError`` naming the
 argument: a page never shows ``nan``.  Negative numbers use the minus sign U+2212,
@@ -29,11 +32,12 @@ from collections.abc import Iterable
 import numpy as np
 
 from ._validate import finite_float
+from .textsafe import myst_text
 
 __all__ = [
     "MINUS", "ClaimError", "num", "fixed", "sci", "qty", "pct", "duration", "hms", "utc",
     "date", "number_word", "count", "times", "join", "factor", "orders_of_magnitude",
-    "claim", "glue", "check_text", "satellite", "sgp4_stop",
+    "claim", "glue", "check_text", "satellite", "sgp4_stop", "myst_text",
 ]
 
 MINUS = "\u2212"
