@@ -14,7 +14,10 @@ mutations and the seeded generator (:func:`random_case_bytes`) go through the sa
   its manifest), a user's own file, a stale lock of a dead process, a lock held by another
   run, a manifest naming odd files, a path that is a file or lies under one, ``""``;
 * ``--tle``: the default, a shipped file, a TLE mutated character by character (the
-  seeds of ``tests/fuzz_tle.py``), random bytes, a missing path, a folder;
+  seeds of ``tests/fuzz_tle.py``), random bytes, a missing path, a folder; a real set under
+  a hostile name (issue 23: markup, ``$`` and mathtext, spreadsheet formula prefixes,
+  control characters and ANSI escapes, names shaped like XML, JSON, KVN or CSV), as a TLE
+  name line or an OMM's ``OBJECT_NAME``;
 * the options, each with values from pools of hostile text (numbers written every way
   Python's ``float`` reads and more, dates outside every range, leap seconds, offsets,
   unicode digits, underscores, huge and tiny values) or random text, and random tokens.
@@ -28,7 +31,11 @@ captured and Python's warnings recorded:
   line, under 200 characters, after at most a ``cbers-srp: warning:`` line; the folder is
   as it was (the same files with the same bytes; no temporary file, no lock left);
 * status 0 of a run: the folder holds the run's files, exactly those its manifest names,
-  beside the user's own files (kept, unchanged) and nothing of the earlier run.
+  beside the user's own files (kept, unchanged) and nothing of the earlier run;
+* always: no control character but the line feed on stdout or stderr (a name's ESC or CR
+  is shown as an escape); every text cell of ``orbit_summary.csv`` that starts with ``=``,
+  ``+``, ``-``, ``@``, a tab or a CR is a number or is quoted with ``'``; a run under a
+  hostile name that draws its figures draws them all (no mathtext error).
 
 Runs are kept short: ``cli.MAX_STEPS`` is lowered to :data:`FUZZ_MAX_STEPS` while fuzzing (a
 longer run is refused with its one line, which is checked too) and figures are drawn only
@@ -39,12 +46,14 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import csv
 import hashlib
 import io
 import json
 import os
 import pathlib
 import random
+import re
 import shutil
 import sys
 import tempfile
@@ -145,9 +154,56 @@ TOKENS = ["simulate", "--help", "-h", "--version", "--out", "--tle", "--s", "--s
           "--bogus", "--step=10", "--days=0.01", "--no-shadow=1", "simulate2", "=", "--force"]
 
 
+HOSTILE_NAMES = [
+    "CBERS 4A<script>alert(document.domain)</script><b onmouseover=alert(2)>X</b>",
+    "<img src=x onerror=alert(1)>", "**bold**", "{raw:html}`<i>x</i>`", "SAT $\\frac{1}{$",
+    "SAT $\\href{x}{y}$", "$x$ and $$y$$", "a\\$b$", "=HYPERLINK(\"http://x\",\"y\")", "+1+2",
+    "-2+3", "@SUM(1)", "\tTAB", "\rCR first", "RED\x1b[31m\x1b[2J", "BELL\x07\x08\x7f\x9b",
+    "RLO \u202eEVIL", "[1] SAT", "{SAT}", "<SAT>", "CCSDS_OMM_VERS = 2.0",
+    "OBJECT_NAME,NORAD_CAT_ID,MEAN_MOTION", "MEAN_MOTION = 15", "| a | b |", "`code`",
+    "[a](javascript:alert(1))", "# heading", "1. listed", "&lt;&amp;", "back\\slash\\",
+]
+"""Names a user (or an attacker) can give a satellite: each medium's markup (issue 23)."""
+
+_NAMED: dict = {"name": None}  # the hostile name of the current case, for the oracle
+
+
+def _hostile_name(r: Reader) -> str:
+    name = r.pick(HOSTILE_NAMES)
+    if r.below(3) == 0:  # with random text around it
+        name = r.pick(["", "=", "+", "-", "@", "$", "<", "\x1b"]) + name + r.text(8)
+    return name.replace("\n", " ").replace("\x00", "")
+
+
+def _named_set(tmp: pathlib.Path, r: Reader) -> str:
+    """A real element set under a hostile name: a TLE's name line or an OMM's OBJECT_NAME."""
+    lines = (DATA_DIR / "cbers4_real.tle").read_text().splitlines()[1:3]
+    name = _hostile_name(r)
+    _NAMED["name"] = name
+    if r.below(2):
+        f = tmp / "named.tle"
+        f.write_text("\n".join([name.strip() or "X", *lines]) + "\n", encoding="utf-8")
+    else:
+        from cbers_srp.tle import load_tle
+
+        t = load_tle("\n".join(["X", *lines]) + "\n")
+        f = tmp / "named.json"
+        f.write_text(json.dumps([{
+            "OBJECT_NAME": name, "OBJECT_ID": "2014-079A", "EPOCH": f"{t.epoch:%Y-%m-%dT%H:%M:%S.%f}",
+            "MEAN_MOTION": t.mean_motion_rev_day, "ECCENTRICITY": t.eccentricity,
+            "INCLINATION": t.inclination_deg, "RA_OF_ASC_NODE": t.raan_deg,
+            "ARG_OF_PERICENTER": t.arg_perigee_deg, "MEAN_ANOMALY": t.mean_anomaly_deg,
+            "EPHEMERIS_TYPE": 0, "CLASSIFICATION_TYPE": "U", "NORAD_CAT_ID": t.norad_id,
+            "ELEMENT_SET_NO": 999, "REV_AT_EPOCH": 1, "BSTAR": 0.0001,
+            "MEAN_MOTION_DOT": 0.0, "MEAN_MOTION_DDOT": 0}]), encoding="utf-8")
+    return str(f)
+
+
 def _tle_files(tmp: pathlib.Path, r: Reader) -> str | None:
     """A --tle value, creating the file it names."""
-    kind = r.below(9)
+    kind = r.below(11)
+    if kind in (9, 10):
+        return _named_set(tmp, r)
     if kind == 0:
         return None  # the default TLE
     if kind == 1:
@@ -244,21 +300,25 @@ def decode_case(data: bytes, tmp: pathlib.Path, tmp_root: pathlib.Path, figures:
         argv = [r.pick(TOKENS) if r.below(2) else r.text(12) for _ in range(r.below(6))]
         return argv, None, None
     argv = ["simulate"]
+    _NAMED["name"] = None
     tle = _tle_files(tmp, r)
     if tle is not None:
         argv += ["--tle", tle]
-    for _ in range(r.below(5)):
+    # A named case runs with no random option half the time: its run should complete.
+    for _ in range(r.below(5) if _NAMED["name"] is None or r.below(2) else 0):
         opt, pool = r.pick(OPTIONS)
         if pool is None:
             argv.append(opt)
         else:
             argv += [opt, r.pick(pool) if r.below(4) else r.text(16)]
-    if not figures or r.below(64):
+    # Figures: in the long mode (--figures), and for one named case in 16 (a read past the
+    # input's end is 0, so not for those: a run with figures takes a few seconds).
+    if not (figures and r.below(64) == 0 or _NAMED["name"] is not None and r.below(16) == 15):
         argv.append("--no-figures")
     out, held = _out_folder(tmp, tmp_root, r)
-    if r.below(20):
+    if r.below(20) or _NAMED["name"] is not None:
         argv += ["--out", out]
-    if r.below(10) == 0 and len(argv) > 2:  # a token in a random place
+    if r.below(10) == 0 and len(argv) > 2 and _NAMED["name"] is None:  # a token in a random place
         argv.insert(1 + r.below(len(argv) - 1), r.pick(TOKENS) if r.below(2) else r.text(8))
     return argv, (pathlib.Path(out) if out and "\x00" not in out else None), held
 
@@ -291,6 +351,9 @@ def check_case(argv, out: pathlib.Path | None, held=None) -> int:
         raise FuzzFailure(f"a Python warning reached stderr: {w.category.__name__}: {w.message}")
     if rc not in (0, 2):
         raise FuzzFailure(f"exit status {rc}")
+    for what, text in (("stdout", stdout.getvalue()), ("stderr", stderr.getvalue())):
+        bad = _CONTROL.search(text)
+        assert bad is None, f"a control character {bad.group(0)!r} on {what}: {text[-300:]!r}"
     err_lines = stderr.getvalue().splitlines()
     if rc == 2:
         assert stdout.getvalue() == "", f"stdout on an error: {stdout.getvalue()!r}"
@@ -323,7 +386,30 @@ def check_case(argv, out: pathlib.Path | None, held=None) -> int:
             assert after[n] == before[n], f"the user's file {n} changed"
         kept = (earlier - set(manifest)) & set(after)
         assert not kept, f"files of the earlier run kept: {kept}"
+        _check_summary_cells(out / "orbit_summary.csv")
+        if "--no-figures" not in argv:
+            missing = [n for n in cli.FIGURES if not (out / n).read_bytes().startswith(b"\x89PNG")]
+            assert not missing, f"figures not drawn: {missing}"
     return rc
+
+
+_CONTROL = re.compile("[\x00-\x09\x0b-\x1f\x7f-\x9f]")
+
+
+def _check_summary_cells(path: pathlib.Path) -> None:
+    """No text cell of orbit_summary.csv is a spreadsheet formula (OWASP): a cell that
+    starts with = + - @ TAB CR is a number, or starts with ' instead."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    for key, value in rows[1:]:
+        if value.startswith(("=", "+", "-", "@", "\t", "\r")):
+            try:
+                float(value)
+            except ValueError:
+                raise AssertionError(f"orbit_summary.csv: {key} = {value!r} reads as a formula") from None
+    if _NAMED["name"] is not None:
+        got = dict(rows[1:])["satellite"]
+        assert got.lstrip("'") == (_NAMED["name"].strip() or "(no name)") or got.startswith("'"), got
 
 
 def run_case_bytes(data: bytes, figures: bool = False) -> int:

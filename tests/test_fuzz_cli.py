@@ -50,3 +50,27 @@ def test_make_fuzz_runs_both_targets():
     rule = text[text.index("\nfuzz:"):].split("\n\n")[0]
     assert "tests/fuzz_tle.py -runs=$(FUZZ_RUNS)" in rule
     assert "tests/fuzz_cli.py -runs=$(FUZZ_RUNS)" in rule
+
+
+def _named_case(name: str, tle: bool) -> bytes:
+    """The bytes of a case: simulate, a set under HOSTILE_NAMES' ``name`` (a TLE, else an OMM
+    JSON), no option, no figure, a new folder (see fuzz_cli.decode_case)."""
+    return bytes([1, 9, fuzz_cli.HOSTILE_NAMES.index(name), 1, int(tle), 0, 0, 0, 1])
+
+
+def test_fuzz_cli_hostile_names_pass_and_the_oracle_sees_a_formula_or_a_control(monkeypatch,
+                                                                              tmp_path):
+    """Issue 23: a hostile name's run passes the oracle; the same run with the CSV cell or the
+    terminal text left raw is caught.  (The TLE and OMM readers refuse a name with a control
+    character; a path holds one, and the messages name paths.)"""
+    formula = "=HYPERLINK(\"http://x\",\"y\")"
+    for tle in (True, False):
+        assert fuzz_cli.run_case_bytes(_named_case(formula, tle)) == 0
+    escape = ["simulate", "--tle", str(tmp_path / "in\x1b[2J\r.tle"), "--out", str(tmp_path / "o")]
+    assert fuzz_cli.check_case(escape, tmp_path / "o") == 2
+    monkeypatch.setattr(cli, "csv_cell", lambda v: v)
+    with pytest.raises(fuzz_cli.FuzzFailure, match="reads as a formula"):
+        fuzz_cli.run_case_bytes(_named_case(formula, True))
+    monkeypatch.setattr(cli, "terminal_text", str)
+    with pytest.raises(AssertionError, match="control character"):
+        fuzz_cli.check_case(escape, tmp_path / "o")

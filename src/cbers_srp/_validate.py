@@ -26,7 +26,8 @@ import numpy as np
 __all__ = ["real_array", "finite_array", "finite_float", "vectors3", "nonzero_vectors",
            "broadcast_vectors", "shown", "unit_vectors", "nonnegative", "in_unit_interval",
            "scalar_out", "UNIT_TOL", "increasing_times", "epoch_vectors", "rotation_frames",
-           "ORTHO_TOL", "decimal_text", "whole_text"]
+           "ORTHO_TOL", "decimal_text", "whole_text", "MAX_EPOCHS", "BYTES_PER_EPOCH",
+           "epoch_count", "check_epochs"]
 
 _SHOWN_MAX = 60  # characters of an argument's repr in a message (messages stay one short line)
 
@@ -275,3 +276,49 @@ def whole_text(text: str, most: int) -> int:
     if len(s.lstrip("+-").lstrip("0")) > 18:
         return -(most + 1) if s.startswith("-") else most + 1
     return int(s)
+
+
+MAX_EPOCHS = 10_000_000
+"""Most epochs of one time axis (a run of the torque table, a year of the seasons): a year at a
+3.2 s step.  The default torque table holds about 27 float64 columns, the seasons keep the
+positions, the Sun and the body frames besides (:data:`BYTES_PER_EPOCH`), so a run at the
+limit needs about 4 GB; a request beyond it is refused before anything is allocated, naming
+the argument, rather than failing in ``MemoryError`` half-way (issue 23 item 6)."""
+
+BYTES_PER_EPOCH = 400
+"""Bytes a run needs per epoch, rounded up: the table (27 columns of 8 bytes), the seconds and
+UTC times (16) and what the seasons keep (r, v, the Sun, the shadow and the body frames: 19
+more columns)."""
+
+
+def _limit_text(n: float) -> str:
+    return (f"{n:,.0f} epochs ({n * BYTES_PER_EPOCH / 2 ** 30:,.1f} GiB), more than the "
+            f"{MAX_EPOCHS:,} of cbers_srp._validate.MAX_EPOCHS")
+
+
+def epoch_count(days, step_s, days_name: str = "days", step_name: str = "step_s") -> int:
+    """The epochs of a span of ``days`` days at a ``step_s`` step (both ends in), each
+    checked at the edge: a finite positive number (not a string, a boolean or None), the
+    count at most :data:`MAX_EPOCHS`; else ``ValueError`` naming the argument and the limit,
+    before anything is allocated."""
+    d = finite_float(days, days_name)
+    if d <= 0:
+        raise ValueError(f"{days_name}: expected a positive number of days, got {shown(days)}")
+    st = finite_float(step_s, step_name)
+    if st <= 0:
+        raise ValueError(f"{step_name}: expected a positive number of seconds, "
+                         f"got {shown(step_s)}")
+    n = math.floor(d * 86400.0 / st) + 1
+    if n > MAX_EPOCHS:
+        raise ValueError(f"{days_name} = {d:g} at {step_name} = {st:g} s: {_limit_text(n)}; "
+                         f"use a larger {step_name} or fewer {days_name}")
+    return n
+
+
+def check_epochs(t, name: str = "t") -> None:
+    """``ValueError`` naming ``name`` when the time axis ``t`` (an array or a sequence) holds
+    more than :data:`MAX_EPOCHS` epochs; nothing is allocated for a larger one."""
+    n = int(t.size) if isinstance(t, np.ndarray) else (len(t) if hasattr(t, "__len__") else 1)
+    if n > MAX_EPOCHS:
+        raise ValueError(f"{name}: {_limit_text(n)}; split the span into runs of at most "
+                         f"{MAX_EPOCHS:,} epochs")

@@ -912,11 +912,15 @@ def _write_figures(st, hist, r_sat, t_utc, tle, span_text, progress, wheels):
         raise AssertionError(key)  # pragma: no cover
 
     for k, key in enumerate(FIGURES, start=1):
-        fig = fig_of(make(key))
-        try:
-            fig.savefig(st.path(key), format="png", dpi=110)
-        finally:
-            plt.close(fig)
+        with warnings.catch_warnings():
+            # A name in a script the font lacks is drawn with boxes for those characters;
+            # matplotlib's warning would be a two-line message of its own on stderr.
+            warnings.filterwarnings("ignore", r"Glyph \d+ .* missing from font", UserWarning)
+            fig = fig_of(make(key))
+            try:
+                fig.savefig(st.path(key), format="png", dpi=110)
+            finally:
+                plt.close(fig)
         progress.update(k / len(FIGURES))
 
 

@@ -62,7 +62,13 @@ _WANT_EPOCH = "ISO 8601 UTC, e.g. '2021-01-31T06:30:00.123456' (or '2021-031T06:
 
 
 def detect_format(text: str) -> str:
-    """'TLE', 'OMM JSON', 'OMM CSV', 'OMM XML' or 'OMM KVN', from the text (not a file name)."""
+    """'TLE', 'OMM JSON', 'OMM CSV', 'OMM XML' or 'OMM KVN', from the text (not a file name).
+
+    A text whose second and third lines (the first non-blank ones) are a TLE's line 1 and
+    line 2 is a TLE, whatever its first line holds: that is the name line, which may be any
+    UTF-8 text (``<b>SAT``, ``[1] SAT``, ``{SAT}``, ``CCSDS_OMM_VERS = 2.0``, a CSV header)."""
+    if _name_then_tle_lines(text):
+        return "TLE"
     s = text.lstrip()
     if s.startswith(("[", "{")):
         return "OMM JSON"
@@ -76,6 +82,17 @@ def detect_format(text: str) -> str:
     if "," in first and ("NORAD_CAT_ID" in first.upper() or "MEAN_MOTION" in first.upper()):
         return "OMM CSV"
     return "TLE"
+
+
+def _name_then_tle_lines(text: str) -> bool:
+    lines = []
+    for ln in _LINE_END.split(text, maxsplit=64):  # blank lines first, then 3 lines
+        if ln.strip():
+            lines.append(ln)
+            if len(lines) == 3:
+                break
+    return (len(lines) == 3 and lines[1].startswith("1 ") and lines[2].startswith("2 ")
+            and not lines[0].startswith(("1 ", "2 ")))
 
 
 # --------------------------------------------------------------------------- records

@@ -20,7 +20,7 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from ._validate import broadcast_vectors, finite_array, shown, vectors3
+from ._validate import broadcast_vectors, epoch_count, finite_array, shown, vectors3
 from .constants import EARTH_RADIUS_KM
 from .geometry import DEFAULT_CHUNK_SIZE
 from .momentum import node_crossings_s, per_orbit_impulse, torques_from_table
@@ -219,12 +219,14 @@ def year_history(tle, days: float = 365.0, step_s: float = 60.0, start=None, *,
     Kepler orbit.
     """
     tle = _as_tle(tle)
-    if not (np.isfinite(days) and days > 0):
-        raise ValueError(f"days: expected a positive number, got {shown(days)}")
-    if not (np.isfinite(step_s) and step_s > 0):
-        raise ValueError(f"step_s: expected a positive number of seconds, got {shown(step_s)}")
+    # Sizes and types first, from the arguments alone: nothing is allocated for a request
+    # that cannot be met (issue 23 item 6).
+    n = epoch_count(days, step_s)
+    days, step_s = float(days), float(step_s)
+    if days * 86400.0 < tle.period_s:
+        raise ValueError(f"days: {days:g} days is shorter than one orbit of this satellite "
+                         f"({tle.period_s / 60.0:.1f} min); the seasons need whole orbits")
     t0 = tle.epoch_datetime64 if start is None else as_datetime64_utc(start, "start")[0]
-    n = int(np.floor(days * 86400.0 / step_s)) + 1
     t = t0 + (np.arange(n) * step_s * 1e9).astype("timedelta64[ns]")
     clock = time.perf_counter()
     model = shadow or "conical"
@@ -241,9 +243,15 @@ def year_history(tle, days: float = 365.0, step_s: float = 60.0, start=None, *,
     hourly = slice(None, None, max(1, int(round(3600.0 / step_s))))
     beta = pd.Series(np.degrees(beta_angle_rad(r[hourly], v[hourly], s[hourly])),
                      index=pd.DatetimeIndex(t[hourly], name="time_utc"), name="beta_deg")
-    result = {"history": hist, "eclipses": ecl,
-              "orbits": per_orbit(hist, ecl, body_frame=kept["body_frame"]),
-              "daily": daily(hist), "beta": beta}
+    try:
+        orbits = per_orbit(hist, ecl, body_frame=kept["body_frame"])
+    except ValueError as exc:
+        if "no complete orbit" not in str(exc):
+            raise
+        raise ValueError(f"days: {days:g} days from this start hold no complete orbit (node to "
+                         f"node) of a {tle.period_s / 60.0:.1f} min orbit; give more days") from None
+    result = {"history": hist, "eclipses": ecl, "orbits": orbits, "daily": daily(hist),
+              "beta": beta}
     result["compute_s"] = time.perf_counter() - clock
     days_out = (t[[0, -1]] - tle.epoch_datetime64) / np.timedelta64(1, "D")
     result["max_days_from_epoch"] = float(np.abs(days_out).max())

@@ -11,6 +11,7 @@ has always used (``srp.plate_force_N``, ``srp.fuming_kuga_torque_Nm``, ...):
 
 from __future__ import annotations
 
+from ._validate import check_epochs
 from .constants import SOLAR_CONSTANT_W_M2
 from .errata import GEORGEVIC_K_REPORT, fuming_kuga_norm_report_eq_6_2, plate_force_report_eq_5_5_N
 from .fuming_kuga import (FK_AMPLITUDE_NM, first_harmonic, fuming_kuga_comparison,
@@ -121,6 +122,7 @@ def torque_history(tle, t, spacecraft=None, propagator="sgp4", shadow="conical",
     a few chunk-sized temporaries; with two workers a year at 10 s costs about what SGP4
     alone costs in one (``make bench``).
     """
+    check_epochs(t, "t")  # before the table of len(t) rows is allocated (issue 23 item 6)
     return run_torques(tle, t, include, spacecraft=spacecraft, propagator=propagator,
                        shadow=shadow, chunk_size=chunk_size, profile=profile, workers=workers,
                        env_step_s=env_step_s,
