@@ -175,6 +175,21 @@ def _hostile_name(r: Reader) -> str:
     return name.replace("\n", " ").replace("\x00", "")
 
 
+def omm_json(name: str, lines) -> str:
+    """An OMM (JSON) of the TLE ``lines`` (line 1, line 2) under OBJECT_NAME ``name``."""
+    from cbers_srp.tle import load_tle
+
+    t = load_tle("\n".join(["X", *lines]) + "\n")
+    return json.dumps([{
+        "OBJECT_NAME": name, "OBJECT_ID": "2014-079A", "EPOCH": f"{t.epoch:%Y-%m-%dT%H:%M:%S.%f}",
+        "MEAN_MOTION": t.mean_motion_rev_day, "ECCENTRICITY": t.eccentricity,
+        "INCLINATION": t.inclination_deg, "RA_OF_ASC_NODE": t.raan_deg,
+        "ARG_OF_PERICENTER": t.arg_perigee_deg, "MEAN_ANOMALY": t.mean_anomaly_deg,
+        "EPHEMERIS_TYPE": 0, "CLASSIFICATION_TYPE": "U", "NORAD_CAT_ID": t.norad_id,
+        "ELEMENT_SET_NO": 999, "REV_AT_EPOCH": 1, "BSTAR": 0.0001,
+        "MEAN_MOTION_DOT": 0.0, "MEAN_MOTION_DDOT": 0}])
+
+
 def _named_set(tmp: pathlib.Path, r: Reader) -> str:
     """A real element set under a hostile name: a TLE's name line or an OMM's OBJECT_NAME."""
     lines = (DATA_DIR / "cbers4_real.tle").read_text().splitlines()[1:3]
@@ -184,18 +199,8 @@ def _named_set(tmp: pathlib.Path, r: Reader) -> str:
         f = tmp / "named.tle"
         f.write_text("\n".join([name.strip() or "X", *lines]) + "\n", encoding="utf-8")
     else:
-        from cbers_srp.tle import load_tle
-
-        t = load_tle("\n".join(["X", *lines]) + "\n")
         f = tmp / "named.json"
-        f.write_text(json.dumps([{
-            "OBJECT_NAME": name, "OBJECT_ID": "2014-079A", "EPOCH": f"{t.epoch:%Y-%m-%dT%H:%M:%S.%f}",
-            "MEAN_MOTION": t.mean_motion_rev_day, "ECCENTRICITY": t.eccentricity,
-            "INCLINATION": t.inclination_deg, "RA_OF_ASC_NODE": t.raan_deg,
-            "ARG_OF_PERICENTER": t.arg_perigee_deg, "MEAN_ANOMALY": t.mean_anomaly_deg,
-            "EPHEMERIS_TYPE": 0, "CLASSIFICATION_TYPE": "U", "NORAD_CAT_ID": t.norad_id,
-            "ELEMENT_SET_NO": 999, "REV_AT_EPOCH": 1, "BSTAR": 0.0001,
-            "MEAN_MOTION_DOT": 0.0, "MEAN_MOTION_DDOT": 0}]), encoding="utf-8")
+        f.write_text(omm_json(name, lines), encoding="utf-8")
     return str(f)
 
 

@@ -73,8 +73,8 @@ import numpy as np
 
 from . import __version__
 from ._validate import decimal_text, whole_text
-from .atomic import (FolderBusyError, FolderLock, Staging, read_manifest, recover,
-                     remove_stale_temporaries, replace_file)
+from .atomic import (FolderBusyError, FolderLock, Staging, UnsafeLockError, read_manifest,
+                     recover, remove_stale_temporaries, replace_file)
 from .orbit import MAX_SPAN_DAYS, PropagationError, PropagationRangeWarning, utc_of_seconds
 from .textsafe import csv_cell, terminal_text
 from .tle import DEFAULT_TLE_PATH, TleError
@@ -731,6 +731,8 @@ def _prepare_out(out: pathlib.Path, force: bool):
     except FolderBusyError as exc:
         raise CliError(f"--out {_display(out, 50)} is held by another run ({exc.holder}); "
                        "wait for it or use another --out") from None
+    except UnsafeLockError as exc:  # a symbolic or hard link: nothing written through it
+        raise CliError(f"--out {_display(out, 50)}: {exc.strerror}") from None
     except OSError as exc:
         raise CliError(f"--out {shown}: cannot write in this folder ({exc.strerror}); "
                        "choose another folder") from None
