@@ -19,6 +19,13 @@ PYTHON ?= $(shell command -v python3.11 >/dev/null 2>&1 && python3.11 -c '' 2>/d
                   && echo python3.11 || echo python3)
 # PYTHON as typed (the default is the $(shell ...) above, expanded).
 PYTHON_TYPED := $(if $(filter command line environment,$(origin PYTHON)),$(value PYTHON),$(PYTHON))
+define newline
+
+
+endef
+ifneq ($(findstring $(newline),$(PYTHON_TYPED)),)
+$(error make: PYTHON holds a line break; give the name or the path of a Python)
+endif
 PY     := $(shell p=$(call shq,$(PYTHON_TYPED)); if "$$p" -c '' >/dev/null 2>&1; then command -v "$$p" || echo "$$p"; \
             elif command -v pyenv >/dev/null 2>&1; then \
               for v in $$(pyenv versions --bare 2>/dev/null); do \
@@ -47,7 +54,7 @@ FUZZ_RUNS ?= 200000
 # looks for a satellite of that name; TLE='in/$sat.tle' is that file).
 # make itself would export a variable given on its command line, expanded ($(shell ...) run):
 # these four go as CBERS_SRP_* only.
-unexport TLE SAT NORAD FAST
+unexport TLE SAT NORAD FAST PYTHON
 book pdf lab: export CBERS_SRP_TLE = $(value TLE)
 book pdf lab: export CBERS_SRP_SAT = $(value SAT)
 book pdf lab: export CBERS_SRP_NORAD = $(value NORAD)

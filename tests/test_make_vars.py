@@ -110,3 +110,21 @@ def test_the_real_build_refuses_a_missing_tle_in_one_message_naming_it_verbatim(
     assert value in proc.stderr + proc.stdout
     assert not pwned.exists()
     assert not (tmp_path / "out" / "_build").exists()
+
+
+@pytest.mark.parametrize("shape", range(len(HOSTILE)))
+def test_python_is_data_too(tmp_path, shape):
+    """PYTHON is run by make's own $(shell ...) (to find it, and its version) before any
+    recipe: a value that is not a Python is one line, never code."""
+    pwned = tmp_path / "pwned"
+    value = HOSTILE[shape].format(pwned=pwned)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    proc = subprocess.run([MAKE, "-s", "venv", f"PYTHON={value}", f"VENV={tmp_path / 'venv'}"],
+                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0
+    if "\n" in value:  # a recipe line would break there: refused before any
+        assert "make: PYTHON holds a line break; give the name or the path of a Python" in proc.stderr
+    else:
+        assert proc.stderr.startswith(f"make: cannot run PYTHON={value} (not on PATH, nor among "
+                                      "pyenv's versions)\n")
+    assert not pwned.exists() and not (tmp_path / "venv").exists()

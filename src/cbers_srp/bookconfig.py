@@ -27,7 +27,7 @@ import os
 from pathlib import Path
 
 from . import tle as _tle
-from .textsafe import myst_text
+from .textsafe import myst_text, terminal_text
 
 __all__ = ["CBERS4A_NORAD_ID", "tle_path", "norad", "book_tle", "is_default", "is_cbers4a",
            "fast_mode", "describe", "built_for", "shown_path"]
@@ -133,9 +133,11 @@ def shown_path(path) -> str:
 
 def describe(t: _tle.Tle) -> str:
     """One line naming the satellite, NORAD number, epoch and where the elements came from,
-    in which format (TLE, or OMM in JSON, CSV, XML or KVN)."""
-    return (f"{t.name.strip() or 'unnamed'} (NORAD {t.norad_id}), "
-            f"epoch {t.epoch:%Y-%m-%d %H:%M:%S} UTC, from {_origin(t)}")
+    in which format (TLE, or OMM in JSON, CSV, XML or KVN).  Plain text for a terminal and
+    the build record: a control character of a file's name shown as an escape
+    (:func:`cbers_srp.textsafe.terminal_text`); a page takes it through :func:`built_for`."""
+    return terminal_text(f"{t.name.strip() or 'unnamed'} (NORAD {t.norad_id}), "
+                         f"epoch {t.epoch:%Y-%m-%d %H:%M:%S} UTC, from {_origin(t)}")
 
 
 def built_for(t: _tle.Tle) -> str:
