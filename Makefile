@@ -38,6 +38,14 @@ VENV   ?= .venv-$(PYVER)
 else
 VENV   ?= .venv
 endif
+# VENV and FUZZ_RUNS go into recipes and target names as they are: a value with a space, a
+# quote or a $ is refused in one line rather than read by make or a shell.
+plain_path = $(shell printf '%s' $(call shq,$(1)) | LC_ALL=C grep -qx '[A-Za-z0-9_./+-]*' && echo ok)
+ifneq ($(filter command line environment,$(origin VENV)),)
+ifneq ($(call plain_path,$(value VENV)),ok)
+$(error make: VENV may hold letters, digits and _ . / + - only, got '$(value VENV)')
+endif
+endif
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 # One lock pins the same versions on 3.11, 3.12 and 3.13; a requirements/pyXYZ.lock, if one is
@@ -48,13 +56,16 @@ SAT    ?=
 NORAD  ?=
 FAST   ?=
 FUZZ_RUNS ?= 200000
+ifneq ($(shell printf '%s' $(call shq,$(value FUZZ_RUNS)) | LC_ALL=C grep -qx '[0-9][0-9]*' && echo ok),ok)
+$(error make: FUZZ_RUNS is a number of inputs (digits), got '$(value FUZZ_RUNS)')
+endif
 
 # The book's inputs reach book/build.py, book/pdf.py and JupyterLab as environment variables,
 # verbatim: no shell parses them, make expands no $ in them (make book SAT='"; touch x; "'
 # looks for a satellite of that name; TLE='in/$sat.tle' is that file).
 # make itself would export a variable given on its command line, expanded ($(shell ...) run):
 # these four go as CBERS_SRP_* only.
-unexport TLE SAT NORAD FAST PYTHON
+unexport TLE SAT NORAD FAST PYTHON VENV FUZZ_RUNS
 book pdf lab: export CBERS_SRP_TLE = $(value TLE)
 book pdf lab: export CBERS_SRP_SAT = $(value SAT)
 book pdf lab: export CBERS_SRP_NORAD = $(value NORAD)

@@ -128,3 +128,18 @@ def test_python_is_data_too(tmp_path, shape):
         assert proc.stderr.startswith(f"make: cannot run PYTHON={value} (not on PATH, nor among "
                                       "pyenv's versions)\n")
     assert not pwned.exists() and not (tmp_path / "venv").exists()
+
+
+@pytest.mark.parametrize("var, words", [("VENV", "make: VENV may hold letters, digits and"),
+                                        ("FUZZ_RUNS", "make: FUZZ_RUNS is a number of inputs")])
+@pytest.mark.parametrize("shape", range(len(HOSTILE)))
+def test_venv_and_fuzz_runs_are_refused_unless_plain(tmp_path, var, words, shape):
+    """They name a folder and a count in the recipes and the targets: anything but a plain
+    path (a number) is one line, before make reads on."""
+    pwned = tmp_path / "pwned"
+    value = HOSTILE[shape].format(pwned=pwned)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    proc = subprocess.run([MAKE, "-n", "fuzz", f"{var}={value}"], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and words in proc.stderr, proc.stderr
+    assert proc.stdout == "" and not pwned.exists()
