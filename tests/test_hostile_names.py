@@ -223,3 +223,12 @@ def test_torque_history_refuses_too_many_epochs_before_allocating():
     with pytest.raises(ValueError, match=r"^t: 50,000,000 epochs .* more than the 10,000,000"):
         srp.torque_history(TLE, range(50_000_000))
     assert len(srp.torque_history(TLE, np.arange(3) * 60.0)) == 3  # a small run still runs
+
+
+def test_every_torque_run_refuses_too_many_epochs_before_its_table():
+    """torque_table.run_torques, under torque_history, the seasons, the facts and the
+    environment's tables: the same limit, named the same way."""
+    from cbers_srp.torque_table import run_torques
+
+    with pytest.raises(ValueError, match=r"^t: 10,000,001 epochs"):
+        run_torques(TLE, range(MAX_EPOCHS + 1))

@@ -25,6 +25,7 @@ import numpy as np
 
 from ._kernels import DEG_PER_RAD, deg360_into, norm_into
 from ._timing import Laps
+from ._validate import check_epochs
 from .coarse import SlowInputs
 from .geometry import DEFAULT_CHUNK_SIZE, GEOMETRY_STAGES, Geometry, GeometryRun, field_layout
 from .orbit import fresh_empty
@@ -204,6 +205,7 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
     evaluated and interpolated (:mod:`cbers_srp.coarse`): None for each torque's default
     (``torque_models.ALBEDO_STEP_S``, ``FIELD_STEP_S``, ``DENSITY_STEP_S``) on runs of
     ``coarse.COARSE_MIN_EPOCHS`` epochs or more, 0 to evaluate them at every epoch."""
+    check_epochs(t, "t")  # before the table of len(t) rows is allocated (issue 23 item 6)
     laps = Laps(profile)
     models = resolve_include(include)
     run = GeometryRun(elements, t, propagator=propagator, shadow=shadow, spacecraft=spacecraft,
