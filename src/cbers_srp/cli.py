@@ -73,9 +73,10 @@ import numpy as np
 
 from . import __version__
 from ._validate import decimal_text, whole_text
-from .atomic import (FolderBusyError, FolderLock, Staging, read_manifest, recover,
-                     remove_stale_temporaries, replace_file)
+from .atomic import (FolderBusyError, FolderLock, Staging, UnsafeLockError, read_manifest,
+                     recover, remove_stale_temporaries, replace_file)
 from .orbit import MAX_SPAN_DAYS, PropagationError, PropagationRangeWarning, utc_of_seconds
+from .textsafe import csv_cell, terminal_text
 from .tle import DEFAULT_TLE_PATH, TleError
 
 __all__ = ["main", "build_parser", "CliError", "OUTPUT_FILES", "FIGURES"]
@@ -280,6 +281,7 @@ def _display(path, most: int = 60) -> str:
     (the end kept), so that a message stays one line under 200 characters."""
     text = _printable(os.fsdecode(path) if isinstance(path, (str, bytes, os.PathLike))
                       else str(path))
+    text = terminal_text(text)
     return text if len(text) <= most else "..." + text[3 - most:]
 
 
@@ -588,7 +590,7 @@ def _load(args, stderr=None):
     tle = _choose(tles, args, shown)
     if tles.errors or notes:
         stream = sys.stderr if stderr is None else stderr
-        stream.write(_skip_warning(tles, notes, tle))
+        stream.write(terminal_text(_skip_warning(tles, notes, tle).rstrip("\n")) + "\n")
         stream.flush()
     origin = ("the default TLE, rebuilt from the report's Table 6.1 (not a real TLE; the "
               "report's own is lost)" if args.tle is None else describe_source(tles))
@@ -756,6 +758,8 @@ def _prepare_out(out: pathlib.Path, force: bool):
     except FolderBusyError as exc:
         raise CliError(f"--out {_display(out, 50)} is held by another run ({exc.holder}); "
                        "wait for it or use another --out") from None
+    except UnsafeLockError as exc:  # a symbolic or hard link: nothing written through it
+        raise CliError(f"--out {_display(out, 50)}: {exc.strerror}") from None
     except OSError as exc:
         raise CliError(f"--out {shown}: cannot write in this folder ({exc.strerror}); "
                        "choose another folder") from None
@@ -868,7 +872,8 @@ def _write_key_value(st, name, rows):
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(("key", "value"))
     for k, v in rows:
-        w.writerow((k, _cell(v)))
+        # Text from the input (the name, the designator, the source) is no formula.
+        w.writerow((k, csv_cell(v) if isinstance(v, str) else _cell(v)))
     with st.open(name) as f:
         f.write(buf.getvalue())
 
@@ -936,11 +941,15 @@ def _write_figures(st, hist, r_sat, t_utc, tle, span_text, progress, wheels):
         raise AssertionError(key)  # pragma: no cover
 
     for k, key in enumerate(FIGURES, start=1):
-        fig = fig_of(make(key))
-        try:
-            fig.savefig(st.path(key), format="png", dpi=110)
-        finally:
-            plt.close(fig)
+        with warnings.catch_warnings():
+            # A name in a script the font lacks is drawn with boxes for those characters;
+            # matplotlib's warning would be a two-line message of its own on stderr.
+            warnings.filterwarnings("ignore", r"Glyph \d+ .* missing from font", UserWarning)
+            fig = fig_of(make(key))
+            try:
+                fig.savefig(st.path(key), format="png", dpi=110)
+            finally:
+                plt.close(fig)
         progress.update(k / len(FIGURES))
 
 
@@ -1009,7 +1018,7 @@ def _simulate_locked(args, stdout, stderr, tle, origin, t_s, start64, span_s, wh
                 "written_utc": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")})
         lines = _summary_lines(args, tle, origin, name, cbers, start64, t_utc, what, stats, ecl,
                                st.names, removed)
-        _write_stdout(stdout, "".join(line + "\n" for line in lines), "the summary",
+        _write_stdout(stdout, "".join(terminal_text(line) + "\n" for line in lines), "the summary",
                       f"nothing is kept in {_display(out_dir)}; send stdout to a file or /dev/null")
         try:
             st.commit()  # a signal that comes now takes effect when it is done
@@ -1205,7 +1214,8 @@ def _error_line(stderr, message) -> int:
         full = str(message.path)
         room = MAX_LINE - len(f"{PROG}: error: ") - (len(text) - len(full))
         text = text.replace(full, _display(message.path, max(20, min(40, room))), 1)
-    line = f"{PROG}: error: {text}"
+    # A name or a value from the input may hold controls (ESC, CR): shown as escapes.
+    line = f"{PROG}: error: {terminal_text(text)}"
     if len(line) > MAX_LINE:  # a library's message with long values: keep both ends
         line = line[:120] + " ... " + line[len(line) - (MAX_LINE - 125):]
     _end_progress_line(stderr)
