@@ -1,5 +1,5 @@
-"""``make bench``: the speed, memory and accuracy figures of issues 5 and 16, measured side by
-side in one run and written, with the machine, the load and the repeats, to
+"""``make bench``: the speed, memory and accuracy figures of issues 5, 16 and 24, measured side
+by side in one run and written, with the machine, the load and the repeats, to
 ``benchmarks/results.md``.
 
 All on the TLE rebuilt from the report's Table 6.1 (``cbers_srp.tle.load_tle()``) and the
@@ -10,25 +10,22 @@ The anchor (A) is SGP4 alone, measured fairly: the raw ``Satrec.sgp4_array`` in 
 pipeline's chunks (16,384 epochs) written into output arrays preallocated the way the
 pipeline allocates its table (``orbit.fresh_empty``).  Beside it: the same on numpy's own
 pages (which asks Linux for transparent huge pages), and ``orbit.sgp4_propagate`` on the
-whole span (the anchor of issue 5).  Every other time is given over A:
+whole span (the anchor of issue 5).  Every run is one process (a run computes in its
+caller's process, chunk by chunk), and every other time is given over A, its CPU time over
+A's beside its wall time over A's; the targets of (1) and (3) are on CPU time (issue 24):
 
 1. ``srp.torque_history`` (SGP4, Sun, conical shadow, attitude, tracking array, every
-   facet, Fuming-Kuga) with the default workers (the usable cores) and with one:
-   target <= 1.0 x A with two workers, for 30 days and for the year;
+   facet, Fuming-Kuga): target <= 1.35 x A, for 30 days and for the year;
 2. ``orbit.KeplerOrbit.propagate``: target <= 0.5 x A;
-3. ``environment.environment_torques``, every torque on, the year: target <= 5 x A; its
+3. ``environment.environment_torques``, every torque on, the year: target <= 3 x A; its
    error against the evaluation at every epoch (``env_step_s=0``), for each torque,
    relative to its peak over the year: target <= 0.5 %;
 4. chapter 05's year (``environment_torques`` at 120 s for 365 days): target < 3 s;
 5. ``kepler.solve_kepler`` on 1e6 random (M, e): mean iterations <= 3 for e < 0.1, max <= 6;
 6. a plain per-epoch Python loop doing (1)'s work (``benchmarks/plain_loop.py``) on one
    orbit: (1) >= 100 x faster per epoch, equal to 1e-12;
-1''. (1) on one core (a child under ``taskset -c 0``, the affinity the workers read): the
-   default workers and two workers forced, each over one worker there: target <= 1.0 x
-   (within the noise of two runs of one code path);
-7. the peak memory of (1) over the year in a fresh interpreter, one worker (tracemalloc,
-   the rise of the peak RSS) and the default workers (the peak of the proportional set
-   size summed over the process and its workers): <= 2 x the table;
+7. the peak memory of (1) over the year in a fresh interpreter (tracemalloc, and the rise
+   of the peak RSS): <= 2 x the table;
 8. ``make book`` from ``make clean`` (every notebook executed): target <= 45 s, with the
    execution time of each notebook from the build's log.
 
@@ -50,7 +47,6 @@ import re
 import resource
 import subprocess
 import sys
-import threading
 import time
 import warnings
 from pathlib import Path
@@ -66,9 +62,8 @@ STEP_S = 10.0
 CHAPTER5_STEP_S = 120.0
 DAY_S = 86400.0
 
-TARGETS = {"srp": 1.0, "srp_1": 2.0, "kepler": 0.5, "env": 5.0, "error": 0.005,
-           "chapter5_s": 3.0, "memory": 2.0, "book_s": 45.0, "loop": 100.0, "one_core": 1.0}
-ONE_CORE_NOISE = 0.05  # two runs of one code path differ by this much on a shared core
+TARGETS = {"srp": 1.35, "kepler": 0.5, "env": 3.0, "error": 0.005,
+           "chapter5_s": 3.0, "memory": 2.0, "book_s": 45.0, "loop": 100.0}
 
 
 def _setup(days=None):
@@ -82,21 +77,9 @@ def _setup(days=None):
 
 
 def _cpu():
-    """CPU seconds of this process, of its reaped children (workers forked for one run) and
-    of the workers kept between runs (``/proc/<pid>/stat``, in clock ticks)."""
-    from cbers_srp import workers
-
+    """CPU seconds of this process and of its reaped children (``make book``'s)."""
     ch = resource.getrusage(resource.RUSAGE_CHILDREN)
-    kept = 0
-    for w in list(workers._pool):
-        try:
-            with open(f"/proc/{w.pid}/stat") as f:
-                fields = f.read().rsplit(")", 1)[1].split()
-            kept += int(fields[11]) + int(fields[12])  # utime, stime
-        except (OSError, IndexError, ValueError):
-            pass
-    return (time.process_time() + ch.ru_utime + ch.ru_stime
-            + kept / os.sysconf("SC_CLK_TCK"))
+    return time.process_time() + ch.ru_utime + ch.ru_stime
 
 
 def _busy_s():
@@ -113,16 +96,11 @@ def _timed(fn, keep=False):
     """One run: wall and CPU time (this process and its reaped children), the 1-minute load
     average before it, and ``others``: the share of the machine's cores that other
     processes kept busy meanwhile (the machine's busy time less this run's CPU time)."""
-    from cbers_srp.workers import reap_exited
-
     gc.collect()
     load = os.getloadavg()[0]
     b0, w0, c0 = _busy_s(), time.perf_counter(), _cpu()
     out = fn()
     w1 = time.perf_counter()
-    # A worker that was still exiting when its run returned is reaped by the next run: reap
-    # it now (after the wall time is taken), so that its CPU time counts in this run's.
-    reap_exited(block=True)
     c1, b1 = _cpu(), _busy_s()
     # Clock ticks (10 ms) make it coarse for runs of a few ticks: clipped to [0, 1].
     others = min(1.0, max(0.0, (b1 - b0) - (c1 - c0)) / ((w1 - w0) * (os.cpu_count() or 1)))
@@ -172,9 +150,9 @@ def year_cases(tle, t, chunk, profiles):
 
     kepler = KeplerOrbit.from_tle(tle)
 
-    def srp_1():
+    def srp():
         prof = {}
-        out = torque_history(tle, t, chunk_size=chunk, profile=prof, workers=1)
+        out = torque_history(tle, t, chunk_size=chunk, profile=prof)
         profiles.append(prof)
         return out
 
@@ -182,8 +160,7 @@ def year_cases(tle, t, chunk, profiles):
         "anchor": lambda: fair_anchor(tle, t, chunk),
         "anchor_numpy": lambda: fair_anchor(tle, t, chunk, np.empty),
         "sgp4_propagate": lambda: sgp4_propagate(tle, t),
-        "srp": lambda: torque_history(tle, t, chunk_size=chunk),
-        "srp_1": srp_1,
+        "srp": srp,
         "kepler": lambda: kepler.propagate(t),
         "env": lambda: environment_torques(tle, t),
     }
@@ -208,55 +185,6 @@ def env_errors(fast, full):
         out[m.name] = float(np.abs(fast[cols].to_numpy() - full[cols].to_numpy()).max() / peak)
     for c in ("albedo_reflected_N_norm_Nm", "albedo_ir_N_norm_Nm", "density_kg_m3", "B_norm_nT"):
         out[c] = float(np.abs(fast[c] - full[c]).max() / full[c].abs().max())
-    return out
-
-
-# --- figure 1'': one core ---------------------------------------------------------------
-
-def one_core_cases(tle, t, chunk):
-    from cbers_srp.srp import torque_history
-
-    return {
-        "anchor": lambda: fair_anchor(tle, t, chunk),
-        "srp_1": lambda: torque_history(tle, t, chunk_size=chunk, workers=1),
-        "srp_default": lambda: torque_history(tle, t, chunk_size=chunk),
-        "srp_2": lambda: torque_history(tle, t, chunk_size=chunk, workers=2),
-    }
-
-
-def one_core_child(chunk, days, repeats):
-    """Run in a child pinned to one core: (1) with one, the default and two workers and the
-    anchor, interleaved; print the runs as JSON."""
-    from cbers_srp.srp import torque_history
-    from cbers_srp.workers import usable_cores
-
-    tle, _, t = _setup(days)
-    torque_history(tle, t[:1000])  # imports and first-call caches outside the timings
-    runs = interleaved(one_core_cases(tle, t, chunk), repeats)
-    for rs in runs.values():
-        for r in rs:
-            r.pop("out")
-    print(json.dumps({"cores": usable_cores(), "runs": runs}), flush=True)
-
-
-def bench_one_core(chunk, days, repeats):
-    """Figure 1'': the child of :func:`one_core_child` under ``taskset -c 0`` (or, without
-    taskset, with its affinity set to core 0 before exec)."""
-    import shutil
-
-    me = [sys.executable, str(Path(__file__).resolve()), "--one-core-child",
-          "--chunk-size", str(chunk), "--repeats", str(repeats)]
-    me += ["--days", str(days)] if days else []
-    if shutil.which("taskset"):
-        res = subprocess.run(["taskset", "-c", "0", *me], capture_output=True, text=True,
-                             cwd=ROOT, check=True)
-        how = "taskset -c 0"
-    else:
-        res = subprocess.run(me, capture_output=True, text=True, cwd=ROOT, check=True,
-                             preexec_fn=lambda: os.sched_setaffinity(0, {0}))
-        how = "sched_setaffinity(0, {0})"
-    out = json.loads(res.stdout.strip().splitlines()[-1])
-    out["how"] = how
     return out
 
 
@@ -345,8 +273,7 @@ def _peak_rss_bytes() -> int:
 
 
 def memory_child(mode: str, chunk_size: int, days):
-    """Run in a fresh interpreter: one torque_history over the span, print JSON.  ``pss``:
-    wait for a line on stdin before the call (the parent samples the memory meanwhile)."""
+    """Run in a fresh interpreter: one torque_history over the span, print JSON."""
     from cbers_srp.srp import torque_history
 
     tle, sc, t = _setup(days)
@@ -357,83 +284,30 @@ def memory_child(mode: str, chunk_size: int, days):
 
         tracemalloc.start()
         base, _ = tracemalloc.get_traced_memory()
-        table = torque_history(tle, t, sc, chunk_size=chunk_size, workers=1)
+        table = torque_history(tle, t, sc, chunk_size=chunk_size)
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         rise = peak - base
-    elif mode == "rss":
+    else:
         # The peak RSS from now on: ru_maxrss would keep the parent's from before exec (a
         # large bench process), so the kernel's high-water mark is reset and read instead.
         reset = _reset_peak_rss()
         before = _rss_bytes()
-        table = torque_history(tle, t, sc, chunk_size=chunk_size, workers=1)
+        table = torque_history(tle, t, sc, chunk_size=chunk_size)
         peak = (_peak_rss_bytes() if reset
                 else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
         rise = peak - before  # the peak during the call over the RSS before it
-    else:
-        print("ready", flush=True)
-        sys.stdin.readline()
-        table = torque_history(tle, t, sc, chunk_size=chunk_size)
-        rise = -1  # measured by the parent
     size = int(table.memory_usage(deep=True).sum())
     print(json.dumps({"mode": mode, "peak_rise_bytes": int(rise), "table_bytes": size}), flush=True)
 
 
-def _tree(pid):
-    out, todo = [], [pid]
-    while todo:
-        p = todo.pop()
-        out.append(p)
-        with contextlib.suppress(OSError):
-            for task in os.listdir(f"/proc/{p}/task"):
-                with open(f"/proc/{p}/task/{task}/children") as f:
-                    todo += [int(x) for x in f.read().split()]
-    return out
-
-
-def _pss_bytes(pid) -> int:
-    total = 0
-    for p in _tree(pid):
-        with contextlib.suppress(OSError), open(f"/proc/{p}/smaps_rollup") as f:
-            for line in f:
-                if line.startswith("Pss:"):
-                    total += int(line.split()[1]) * 1024
-                    break
-    return total
-
-
-def _pss_child(cmd):
-    """The peak proportional set size of a child and its workers during its run, sampled
-    every 2 ms, over its size before the run."""
-    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-                            cwd=ROOT)
-    assert proc.stdout.readline().strip() == "ready"
-    base = _pss_bytes(proc.pid)
-    lines: list[str] = []
-    reader = threading.Thread(target=lambda: lines.append(proc.stdout.readline()))
-    reader.start()
-    proc.stdin.write("go\n")
-    proc.stdin.flush()
-    peak = base
-    while reader.is_alive():
-        peak = max(peak, _pss_bytes(proc.pid))
-        time.sleep(0.002)
-    proc.wait()
-    result = json.loads(lines[0])
-    result["peak_rise_bytes"] = peak - base
-    return result
-
-
 def bench_memory(chunk_size, days):
     out = {}
-    for mode in ("tracemalloc", "rss", "pss"):
+    for mode in ("tracemalloc", "rss"):
         cmd = [sys.executable, str(Path(__file__).resolve()), "--memory-child", mode,
                "--chunk-size", str(chunk_size)] + (["--days", str(days)] if days else [])
-        if mode == "pss":
-            out[mode] = _pss_child(cmd)
-        else:
-            res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=True)
-            out[mode] = json.loads(res.stdout.strip().splitlines()[-1])
+        res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=True)
+        out[mode] = json.loads(res.stdout.strip().splitlines()[-1])
     return out
 
 
@@ -487,7 +361,7 @@ def _machine():
 
     return {
         "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
-        "cpu": cpu, "cores": os.cpu_count(), "usable cores (workers by default)": usable_cores(),
+        "cpu": cpu, "cores": os.cpu_count(), "usable cores": usable_cores(),
         "python": platform.python_version(), "numpy": np.__version__,
         "sgp4": sgp4.__version__, "pandas": pandas.__version__, "platform": platform.platform(),
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "(unset)"),
@@ -519,7 +393,7 @@ def load_sentence(groups):
             f"{100 * LOADED:.0f} %.")
     if busy > len(runs) // 4:
         return head + (" **The machine was loaded: other work shared its cores during these "
-                       "runs, so the figures are noisy (the two-worker ones most).**")
+                       "runs, so the figures are noisy.**")
     return head
 
 
@@ -548,50 +422,28 @@ def _ratio(runs, anchor, key="wall"):
     return best(runs, key) / best(anchor, key), median(runs, key) / median(anchor, key)
 
 
-def one_core_rows(one):
-    """Figure 1'': each case on one core over one worker there, and the anchor there."""
-    runs, a1 = one["runs"], one["runs"]["srp_1"]
-    rows = [("1''. on one core: fair anchor / 1 worker there",
-             f"{best(runs['anchor']) / best(a1):.2f} x (anchor best {best(runs['anchor']):.3f} s, "
-             f"1 worker best {best(a1):.3f} s; {one['how']}, usable cores {one['cores']})",
-             "-", "-")]
-    target = TARGETS["one_core"]
-    # The target is the default's (what a one-core machine gets); two workers forced onto one
-    # core are shown for the record: two processes taking turns on one core's caches.
-    for name, label, judged in (("srp_default", "default workers", True),
-                                ("srp_2", "2 workers forced (for the record)", False)):
-        rb, rm = _ratio(runs[name], a1)
-        rows.append((f"1''. SRP history, one core, {label} / 1 worker",
-                     f"{rb:.2f} x (median {rm:.2f} x; best {best(runs[name]):.3f} s; load "
-                     f"{_loads(runs[name] + a1)})",
-                     f"<= {target} x (+{100 * ONE_CORE_NOISE:.0f} % noise)" if judged else "-",
-                     _verdict(rb <= target + ONE_CORE_NOISE) if judged else "-"))
-    return rows
-
-
-def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n, one=None):
+def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n):
     a, a30 = year["anchor"], month["anchor"]
     rows = []
 
     def add(name, runs, anchor, target, key="wall"):
-        rb, rm = _ratio(runs, anchor, key)
-        ok = "-" if target is None else _verdict(rb <= target)
-        rows.append((name, f"{rb:.2f} x (median {rm:.2f} x; best {best(runs):.3f} s; "
-                     f"load {_loads(runs + anchor)})",
-                     "-" if target is None else f"<= {target} x A", ok))
+        """The ratio to A in wall time and in CPU time; ``key``: the one judged."""
+        rb, rm = _ratio(runs, anchor, "wall")
+        cb, cm = _ratio(runs, anchor, "cpu")
+        judged = rb if key == "wall" else cb
+        ok = "-" if target is None else _verdict(judged <= target)
+        rows.append((name, f"{rb:.2f} x wall (median {rm:.2f} x; best {best(runs):.3f} s), "
+                     f"{cb:.2f} x CPU (median {cm:.2f} x); load {_loads(runs + anchor)}",
+                     "-" if target is None else f"<= {target} x A ({key})", ok))
 
     rows.append(("A. fair anchor, year", f"{best(a):.3f} s ({best(a) / n * 1e9:.0f} ns/epoch; "
                  f"median {median(a):.3f} s)", "-", "-"))
     add("A'. on numpy's pages (THP asked for) / A", year["anchor_numpy"], a, None)
     add("A''. sgp4_propagate, whole span / A", year["sgp4_propagate"], a, None)
-    add("1. SRP history, 30 days, default workers / A", month["srp"], a30, TARGETS["srp"])
-    add("1. SRP history, year, default workers / A", year["srp"], a, TARGETS["srp"])
-    add("1'. SRP history, 30 days, 1 worker / A", month["srp_1"], a30, TARGETS["srp_1"])
-    add("1'. SRP history, year, 1 worker / A", year["srp_1"], a, TARGETS["srp_1"])
-    if one is not None:
-        rows += one_core_rows(one)
+    add("1. SRP history, 30 days / A", month["srp"], a30, TARGETS["srp"], "cpu")
+    add("1. SRP history, year / A", year["srp"], a, TARGETS["srp"], "cpu")
     add("2. KeplerOrbit.propagate / A", year["kepler"], a, TARGETS["kepler"])
-    add("3. every torque, year, default workers / A", year["env"], a, TARGETS["env"])
+    add("3. every torque, year / A", year["env"], a, TARGETS["env"], "cpu")
     worst = max(errors[k] for k in ("srp", "albedo", "gravity_gradient", "aero", "magnetic"))
     rows.append(("3'. each torque's error / its peak (year)",
                  ", ".join(f"{k} {100 * errors[k]:.3f} %" for k in
@@ -604,17 +456,17 @@ def figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n, one=None):
                  f"{ks['ns_per_solve']:.0f} ns/solve; iterations mean {ks['mean_it_low_e']:.2f} "
                  f"(e < 0.1), max {ks['max_it_all']} (e in [0, 0.99])",
                  "mean <= 3, max <= 6", _verdict(ks["mean_it_low_e"] <= 3 and ks["max_it_all"] <= 6)))
-    per_epoch = best(year["srp_1"]) / n
+    per_epoch = best(year["srp"]) / n
     speedup = pl["s_per_epoch"] / per_epoch
-    rows.append(("6. plain loop / (1'), per epoch",
+    rows.append(("6. plain loop / (1), per epoch",
                  f"{speedup:,.0f} x ({pl['s_per_epoch'] * 1e6:.0f} us vs {per_epoch * 1e9:.0f} ns; "
                  f"max rel. deviation {pl['max_rel_dev']:.1e})", ">= 100 x, 1e-12",
                  _verdict(speedup >= TARGETS["loop"] and pl["max_rel_dev"] <= 1e-12)))
     table = mem["tracemalloc"]["table_bytes"]
     ratios = {k: mem[k]["peak_rise_bytes"] / table for k in mem}
     rows.append(("7. peak memory of (1) / table",
-                 f"1 worker {ratios['tracemalloc']:.2f} x tracemalloc, {ratios['rss']:.2f} x RSS; "
-                 f"default workers {ratios['pss']:.2f} x PSS (table {table / 2**20:.0f} MiB)",
+                 f"{ratios['tracemalloc']:.2f} x tracemalloc, {ratios['rss']:.2f} x RSS "
+                 f"(table {table / 2**20:.0f} MiB)",
                  "<= 2 x", _verdict(max(ratios.values()) <= TARGETS["memory"])))
     if book is None:
         rows.append(("8. make book (clean)", "skipped (--skip-book)", "<= 45 s", "-"))
@@ -664,8 +516,7 @@ def main(argv=None) -> int:
     ap.add_argument("--days", type=float, default=None,
                     help="a shorter 'year' for a quick look (default 365 days)")
     ap.add_argument("--output", default=str(HERE / "results.md"), help="the Markdown report")
-    ap.add_argument("--memory-child", choices=("tracemalloc", "rss", "pss"), help=argparse.SUPPRESS)
-    ap.add_argument("--one-core-child", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--memory-child", choices=("tracemalloc", "rss"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
     from cbers_srp.environment import environment_torques
@@ -675,9 +526,6 @@ def main(argv=None) -> int:
     chunk = args.chunk_size or DEFAULT_CHUNK_SIZE
     if args.memory_child:
         memory_child(args.memory_child, chunk, args.days)
-        return 0
-    if args.one_core_child:
-        one_core_child(chunk, args.days, args.repeats)
         return 0
     machine = _machine()
     tle, sc, t = _setup(args.days)
@@ -692,9 +540,7 @@ def main(argv=None) -> int:
     fast = year["env"][-1].pop("out")
     print("  30 days: anchor, SRP history ...", flush=True)
     cases = year_cases(tle, t30, chunk, [])
-    month = interleaved({k: cases[k] for k in ("anchor", "srp", "srp_1")}, 2 * args.repeats)
-    print("  one core (taskset -c 0): SRP history, 1, default and 2 workers ...", flush=True)
-    one = bench_one_core(chunk, args.days, args.repeats)
+    month = interleaved({k: cases[k] for k in ("anchor", "srp")}, 2 * args.repeats)
     print("  every torque at every epoch, for the errors ...", flush=True)
     full = _timed(lambda: environment_torques(tle, t, env_step_s=0), keep=True)
     full_table = full.pop("out")
@@ -716,33 +562,27 @@ def main(argv=None) -> int:
         print("  make book ...", flush=True)
         book = bench_book(args.book_repeats)
     machine["load average at end"] = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    rows = figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n, one)
+    rows = figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n)
     table = _table(("figure", "measured", "target", "result"), rows)
     print()
     print(table)
-    profile = profiles[int(np.argmin([r["wall"] for r in year["srp_1"]]))]
-    write_report(args, machine, n, chunk, table, profile, (year, month, one["runs"]), ch5,
+    profile = profiles[int(np.argmin([r["wall"] for r in year["srp"]]))]
+    write_report(args, machine, n, chunk, table, profile, (year, month), ch5,
                  (errors, errors_by_day), full, mem, book, pl, ks,
                  (ALBEDO_STEP_S, FIELD_STEP_S, DENSITY_STEP_S))
     print(f"\nwritten: {os.path.relpath(args.output, ROOT)}")
     return 0
 
 
-MULTI = ("srp", "env")  # the cases run with the default workers
-
-
-def cpu_lines(year, month, cores):
-    """The CPU view: each case's best CPU time (its processes together) over the anchor's.
-    Less disturbed by other work than the wall times: what the wall-time ratios of a quiet
-    machine approach, for one worker, and, divided by the cores, for several."""
-    lines = ["| span | case | best CPU s | CPU / A's CPU | CPU / cores / A's CPU |",
-             "|---|---|---|---|---|"]
+def cpu_lines(year, month):
+    """The CPU view: each case's best CPU time over the anchor's.  Less disturbed by other
+    work than the wall times: what the wall-time ratios of a quiet machine approach."""
+    lines = ["| span | case | best CPU s | CPU / A's CPU |", "|---|---|---|---|"]
     for span, runs in (("year", year), ("30 days", month)):
         a = best(runs["anchor"], "cpu")
         for name, rs in runs.items():
             c = best(rs, "cpu")
-            spread = f"{c / cores / a:.2f} x" if name in MULTI else "- (one process)"
-            lines.append(f"| {span} | {name} | {c:.3f} | {c / a:.2f} x | {spread} |")
+            lines.append(f"| {span} | {name} | {c:.3f} | {c / a:.2f} x |")
     return lines
 
 
@@ -761,12 +601,12 @@ def madvise_sentence(year):
 
 def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, full, mem,
                  book, pl, ks, steps):
-    year, month, one = groups
+    year, month = groups
     errors, by_day = errors
     md = [
         "# `make bench` results",
         "",
-        "Written by `benchmarks/run.py` (issues 5 and 16). The machine is shared: every case",
+        "Written by `benchmarks/run.py` (issues 5, 16 and 24). The machine is shared: every case",
         f"ran interleaved with the others, {args.repeats} times over the year and "
         f"{2 * args.repeats} over 30 days, the",
         "order turned each round; each figure is the best run over the anchor's best run",
@@ -792,18 +632,15 @@ def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, f
         "table (`orbit.fresh_empty`). A' is the same on numpy's own pages (numpy asks Linux",
         "for transparent huge pages): where the kernel must compact memory to find them the",
         "first touch costs more system time. " + madvise_sentence(year),
-        "With workers the table is in shared memory (a memory file's shmem pages, no huge",
-        "pages); the workers are kept between runs (`cbers_srp.workers`). A'' is issue 5's",
-        "anchor, `orbit.sgp4_propagate` on the whole span.",
+        "A'' is issue 5's anchor, `orbit.sgp4_propagate` on the whole span. Every run is",
+        "one process: a run computes in its caller's process, chunk by chunk.",
         "",
-        "The CPU times (raw times) count the workers: this process's, its reaped children's",
-        "(`getrusage`) and the kept workers' (`/proc/<pid>/stat`, in clock ticks of 10 ms).",
-        "Other work on the machine stretches the wall times far more",
-        "than the CPU times; the CPU view below (not a target: a run's CPU time over the",
-        "anchor's, and the same spread over the cores the workers use) shows what the",
-        "wall-time ratios of a quiet machine would approach:",
+        "The CPU times (raw times) are this process's (`time.process_time`). Other work on",
+        "the machine stretches the wall times far more than the CPU times; the CPU view",
+        "below (a run's CPU time over the anchor's, which the targets of (1) and (3) judge)",
+        "shows what the wall-time ratios of a quiet machine would approach:",
         "",
-        *cpu_lines(year, month, machine["usable cores (workers by default)"]),
+        *cpu_lines(year, month),
         "",
         "## Every torque: the coarse grid and its error",
         "",
@@ -835,11 +672,8 @@ def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, f
         "",
         "## Memory",
         "",
-        "One worker: tracemalloc (numpy reports its allocations to it) and the rise of the",
-        "peak RSS (VmHWM, reset before the call), each in a fresh interpreter. Default",
-        "workers: the proportional set size",
-        "(Pss, shared pages divided among the processes that map them) summed over the",
-        "process and its workers, sampled every 2 ms, peak over the value before the call.",
+        "tracemalloc (numpy reports its allocations to it) and the rise of the peak RSS",
+        "(VmHWM, reset before the call), each in a fresh interpreter.",
         "",
         *[f"- {k}: peak rise {v['peak_rise_bytes'] / 2**20:.0f} MiB, table "
           f"{v['table_bytes'] / 2**20:.0f} MiB" for k, v in mem.items()],
@@ -865,11 +699,11 @@ def write_report(args, machine, n, chunk, table, profile, groups, ch5, errors, f
                "and the build's own checks.", "",
                "| page | executed in |", "|---|---|",
                *[f"| {p} | {s:.2f} s |" for p, s in book["pages"]], ""]
-    md += ["## Where the time of (1') goes", "",
-           "Stage times from `torque_history(..., profile=dict, workers=1)` in its fastest "
+    md += ["## Where the time of (1) goes", "",
+           "Stage times from `torque_history(..., profile=dict)` in its fastest "
            "year run:", "", *profile_lines(profile, n), "",
            "## Raw times", "",
-           *raw_lines((("year", year), ("30 days", month), ("year, one core", one))), "",
+           *raw_lines((("year", year), ("30 days", month))), "",
            f"Notes: (5) times the solver on {ks['n']:,} pairs, M uniform in [-1000, 1000] rad, "
            "e uniform in [0, 0.99];", f"largest residual |E - e sin E - M| "
            f"{ks['max_residual_rad']:.1e} rad. (6) times `benchmarks/plain_loop.py` on one orbit "

@@ -93,8 +93,8 @@ def test_only_the_environments_slow_inputs_are_interpolated():
 def _errors(t, **kw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PropagationRangeWarning)
-        full = environment_torques(TLE, t, env_step_s=0, workers=1)
-        fast = environment_torques(TLE, t, workers=1, **kw)
+        full = environment_torques(TLE, t, env_step_s=0)
+        fast = environment_torques(TLE, t, **kw)
     assert list(full.columns) == list(fast.columns) and full.index.equals(fast.index)
     out = {}
     for m in torque_models(environmental=True):
@@ -137,12 +137,12 @@ def test_a_coarser_step_is_less_accurate_and_the_error_is_measured():
         assert coarse[name] > 3 * fine[name] > 0.0
 
 
-def test_chunks_and_workers_do_not_change_the_coarse_numbers():
-    t = np.arange(0.0, 4 * 86400.0, 10.0)  # long enough for two workers
-    whole = environment_torques(TLE, t, chunk_size=t.size, workers=1)
-    for chunk, w in ((1000, 1), (7777, 2), (16384, 2)):
-        part = environment_torques(TLE, t, chunk_size=chunk, workers=w)
-        assert np.array_equal(part.to_numpy(), whole.to_numpy()), (chunk, w)
+def test_chunks_do_not_change_the_coarse_numbers():
+    t = np.arange(0.0, 4 * 86400.0, 10.0)  # several default chunks
+    whole = environment_torques(TLE, t, chunk_size=t.size)
+    for chunk in (1000, 7777, 16384):
+        part = environment_torques(TLE, t, chunk_size=chunk)
+        assert np.array_equal(part.to_numpy(), whole.to_numpy()), chunk
 
 
 def test_short_runs_are_evaluated_in_full_and_tabulate_agrees():

@@ -24,10 +24,5 @@ class Laps:
             self.profile[stage] = self.profile.get(stage, 0.0) + (now - self.last)
             self.last = now
 
-    def restart(self, profile: dict | None) -> None:
-        """Time into ``profile`` from now on (a forked worker starts its own)."""
-        self.profile = profile
-        self.last = perf_counter()
-
     def __bool__(self) -> bool:
         return True

@@ -120,9 +120,6 @@ MAX_DAYS = 73_049
 MAX_ORBITS = 10_000_000
 """Most --orbits: more than any orbit fits in 1900-2100 (1.3 million of the shortest, 80 min)."""
 
-MAX_WORKERS = 256
-"""Most --workers (each is a process; more than the cores only share them)."""
-
 _CSV_ROWS_PER_WRITE = 50_000
 _SUN_FROM = np.datetime64("1900-01-01", "ns")  # cbers_srp.sun's checked span
 _SUN_TO = np.datetime64("2100-01-01", "ns")
@@ -218,10 +215,6 @@ def _orbit_count(text: str) -> int:
 
 def _chunk_size(text: str) -> int:
     return _whole(text, MAX_STEPS, "the most time steps of a run")
-
-
-def _workers(text: str) -> int:
-    return _whole(text, MAX_WORKERS, "more processes than make sense")
 
 
 def _utc_time(text: str) -> np.datetime64:
@@ -370,11 +363,6 @@ def _add_simulate_arguments(sim) -> None:
         help="time steps per vectorised block of the torque computation (default "
              "cbers_srp.srp.DEFAULT_CHUNK_SIZE = 16384); bounds the working memory, does not "
              "change the numbers")
-    sim.add_argument(
-        "--workers", metavar="N", type=_workers, default=None,
-        help="processes that share the run's time steps (default: the cores this process may "
-             "use; a short run stays in one); the numbers are the same whatever N, and "
-             "Ctrl-C stops them all")
     sim.add_argument(
         "--no-figures", action="store_true",
         help="write the three CSV files only, no PNG figures (faster)")
@@ -782,7 +770,7 @@ def _compute(tle, t_s, args, progress):
                                  shadow="conical", shadow_in_torque=not args.no_shadow,
                                  chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
                                  keep=("r_km", "r_sun_km", "shadow", "body_frame"),
-                                 progress=progress.update, workers=args.workers)
+                                 progress=progress.update)
     return hist, kept["r_km"], kept["r_sun_km"], kept["shadow"], kept["body_frame"]
 
 

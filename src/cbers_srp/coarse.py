@@ -13,7 +13,7 @@ each side and no stencil reaches across.  The torque itself is then computed at 
 epoch from the interpolated inputs and the epoch's own geometry (attitude, array angle,
 wind).
 
-The nodes are fixed for the whole run, whatever the chunks or the workers: each chunk
+The nodes are fixed for the whole run, whatever the chunks: each chunk
 evaluates the nodes its epochs need, its own and the two beyond each end (their geometry
 from :meth:`cbers_srp.geometry.GeometryRun.at`), so the numbers do not depend on the split.
 At a node the interpolated value is the node's own, bit for bit.  The error against the

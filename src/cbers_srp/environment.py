@@ -41,7 +41,7 @@ def environment_columns(include=INCLUDE_ALL):
 
 
 def environment_torques(tle, t, include=INCLUDE_ALL, spacecraft=None, propagator: str = "sgp4",
-                        shadow="conical", chunk_size: int = DEFAULT_CHUNK, *, workers=None,
+                        shadow="conical", chunk_size: int = DEFAULT_CHUNK, *,
                         env_step_s=None, **options):
     """The environmental torques on a nadir-pointing facet spacecraft along an orbit, body
     axes, as a ``pandas.DataFrame`` indexed like :func:`cbers_srp.srp.torque_history`
@@ -57,10 +57,8 @@ def environment_torques(tle, t, include=INCLUDE_ALL, spacecraft=None, propagator
         gradient uses its mass properties (``Spacecraft.inertia_at`` the array angle)
     propagator, shadow : as for ``srp.torque_history`` (shadow applies to the direct SRP;
         the albedo uses each ground element's own sunlight)
-    chunk_size : epochs per chunk
-    workers : processes that share the time grid (:mod:`cbers_srp.workers`): None (the
-        default) for the machine's usable cores, 1 for this process alone; a short span
-        stays in this process.  The same numbers bit for bit whatever the number
+    chunk_size : epochs per chunk (bounds the memory; the numbers are the same bit for bit
+        whatever it is).  The run is computed in this process alone
     env_step_s : the step (s) of the coarse grid on which the slowly varying inputs are
         evaluated and interpolated to every epoch (:mod:`cbers_srp.coarse`): the albedo's
         and the infrared's torques, the IGRF field and the NRLMSIS density (in log).  None
@@ -95,7 +93,7 @@ def environment_torques(tle, t, include=INCLUDE_ALL, spacecraft=None, propagator
     centre of mass.
     """
     return run_torques(tle, t, include, spacecraft=spacecraft, propagator=propagator,
-                       shadow=shadow, chunk_size=chunk_size, altitude=True, workers=workers,
+                       shadow=shadow, chunk_size=chunk_size, altitude=True,
                        env_step_s=env_step_s, **options).table
 
 

@@ -58,8 +58,8 @@ PROFILE_STAGES = profile_stages(TORQUE_HISTORY_INCLUDE)
 
 def torque_history(tle, t, spacecraft=None, propagator="sgp4", shadow="conical",
                    chunk_size=DEFAULT_CHUNK_SIZE, solar_constant_W_m2=SOLAR_CONSTANT_W_M2,
-                   profile=None, include=TORQUE_HISTORY_INCLUDE, *, workers=None,
-                   env_step_s=None, **options):
+                   profile=None, include=TORQUE_HISTORY_INCLUDE, *, env_step_s=None,
+                   **options):
     """The SRP force and torque on a facet spacecraft along an orbit, and the Fuming-Kuga
     torque for the same epochs, as a ``pandas.DataFrame``.
 
@@ -89,13 +89,8 @@ def torque_history(tle, t, spacecraft=None, propagator="sgp4", shadow="conical",
         (``PROFILE_STAGES`` for the default ``include``: ``setup``, ``sgp4`` or the Kepler
         propagation, ``sun``, ``shadow``, ``attitude`` with the Sun direction, the body
         axes, the array angle and the anomalies, ``columns`` the geometry's columns, one
-        stage per torque, ``srp`` the facets and ``fk``, and ``assembly`` of the DataFrame;
-        with several workers, each stage summed over the processes); ``make bench`` uses it
-        for the profile in ``benchmarks/results.md``
-    workers : processes that share the time grid (:mod:`cbers_srp.workers`): None (the
-        default) for the machine's usable cores, 1 for this process alone; a short span
-        stays in this process.  The table is the same bit for bit whatever the number, and
-        so is the error of a run that fails
+        stage per torque, ``srp`` the facets and ``fk``, and ``assembly`` of the DataFrame);
+        ``make bench`` uses it for the profile in ``benchmarks/results.md``
     env_step_s : with an environment torque in ``include``, the step of the coarse grid of
         its slowly varying inputs (:func:`cbers_srp.torque_table.run_torques`): None for
         each torque's default, 0 to evaluate them at every epoch
@@ -118,11 +113,12 @@ def torque_history(tle, t, spacecraft=None, propagator="sgp4", shadow="conical",
     fraction, Eq. 5.3-5.4; the facet forces, Eq. 5.5 with the specular coefficient
     corrected, and torques, Eq. 5.7, summed over facets), written chunk by chunk into the
     preallocated table (:mod:`cbers_srp.torque_table`): the peak memory is the table plus
-    a few chunk-sized temporaries; with two workers a year at 10 s costs about what SGP4
-    alone costs in one (``make bench``).
+    a few chunk-sized temporaries.  The run is computed in this process alone (``make bench``
+    gives its CPU time over SGP4's); to use several cores, run independent runs in processes
+    of their own.
     """
     return run_torques(tle, t, include, spacecraft=spacecraft, propagator=propagator,
-                       shadow=shadow, chunk_size=chunk_size, profile=profile, workers=workers,
+                       shadow=shadow, chunk_size=chunk_size, profile=profile,
                        env_step_s=env_step_s,
                        **({"solar_constant_W_m2": solar_constant_W_m2}
                           if solar_constant_W_m2 != SOLAR_CONSTANT_W_M2 else {}),

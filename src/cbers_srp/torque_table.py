@@ -16,8 +16,6 @@ Columns: ``GEOMETRY_COLUMNS`` (``t_s``, ``true_anomaly_deg`` f and ``arg_latitud
 
 from __future__ import annotations
 
-import contextlib
-import threading
 from collections.abc import Callable, Iterable
 from typing import NamedTuple
 
@@ -29,7 +27,6 @@ from .coarse import SlowInputs
 from .geometry import DEFAULT_CHUNK_SIZE, GEOMETRY_STAGES, Geometry, GeometryRun, field_layout
 from .orbit import fresh_empty
 from .torque_models import TorqueOutput, prepare_models, resolve_include
-from .workers import run_tasks, shared_empty, task_ranges, worker_count
 
 __all__ = [
     "GEOMETRY_COLUMNS",
@@ -74,9 +71,10 @@ class TorqueTable:
     """The ``(ncol, N)`` block of a run's table and the writer of its chunks.
 
     ``TorqueTable(prepared, n, altitude=False, block=None)``: ``prepared`` from
-    :func:`cbers_srp.torque_models.prepare_models`; ``block`` an array to write into (e.g. in
-    memory shared between processes), else a new one.  :meth:`write` ``(sl, geometry)`` fills
-    the columns of epochs ``sl``; :meth:`frame` wraps the block in a DataFrame.
+    :func:`cbers_srp.torque_models.prepare_models`; ``block`` an array of the table's shape to
+    write into, else a new one (:func:`cbers_srp.orbit.fresh_empty`).  :meth:`write`
+    ``(sl, geometry)`` fills the columns of epochs ``sl``; :meth:`frame` wraps the block in a
+    DataFrame.
     """
 
     def __init__(self, prepared, n: int, *, altitude: bool = False, block=None):
@@ -178,26 +176,20 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
                 shadow="conical", shadow_in_torque: bool = True,
                 chunk_size=DEFAULT_CHUNK_SIZE, altitude: bool = False,
                 keep: Iterable[str] = (), progress: Callable[[float], None] | None = None,
-                profile=None, workers=None, env_step_s=None, **options) -> TorqueRun:
+                profile=None, env_step_s=None, **options) -> TorqueRun:
     """One pass: the geometry of ``t`` (arguments of :class:`cbers_srp.geometry.GeometryRun`)
     and the torques ``include`` names (:func:`cbers_srp.torque_models.resolve_include`) with
-    ``options`` (each model's, :func:`cbers_srp.torque_models.prepare_models`).
+    ``options`` (each model's, :func:`cbers_srp.torque_models.prepare_models`), in this
+    process, chunk by chunk (``chunk_size`` epochs each: the memory stays bounded, and the
+    numbers are the same bit for bit whatever the chunk size).  No other process is started:
+    to use several cores, run independent runs in processes of their own.
 
     ``shadow_in_torque=False``: the torques see the whole Sun while the geometry (and what
     ``keep`` keeps) has the ``shadow`` model's fraction, e.g. for the eclipses of a run whose
     torque leaves the shadow out.  ``altitude``: add ``altitude_km`` (WGS84).  ``keep``: names
     of :class:`cbers_srp.geometry.Geometry` arrays to return whole (``r_km``, ``r_sun_km``,
     ``shadow``, ...).  ``progress(fraction)`` after each chunk; ``profile``: a dict that
-    receives the wall time of each stage (:func:`profile_stages`; with several workers, the
-    sum over the processes).
-
-    ``workers``: processes to split the time grid across (:mod:`cbers_srp.workers`): None
-    for the machine's usable cores, 1 for this process alone; a short span stays in this
-    process whatever the number (:func:`cbers_srp.workers.worker_count`).  The table and the
-    kept arrays are then in shared memory, written in place by every worker; the numbers,
-    and the error of a run that fails, are the same bit for bit whatever ``workers``.  (Such a
-    table stays in that memory: a process the caller forks later shares it rather than
-    copying it on write.)
+    receives the wall time of each stage (:func:`profile_stages`).
 
     ``env_step_s``: the step of the coarse grid on which the slowly varying inputs of the
     environment's torques (albedo and infrared, the IGRF field, the NRLMSIS density) are
@@ -211,90 +203,41 @@ def run_torques(elements, t, include=("srp", "fk"), *, spacecraft=None, propagat
     prepared = prepare_models(models, run.spacecraft, options)
     layouts = {k: field_layout(k) for k in keep}
     n = len(run)
-    procs = worker_count(workers, n)
-    columns = _columns(prepared, altitude)
-    table = TorqueTable(prepared, n, altitude=altitude,
-                        block=(shared_empty if procs > 1 else fresh_empty)((len(columns), n)))
-    empty = shared_empty if procs > 1 else np.empty
-    kept = {k: empty((n,) + tail, dtype) for k, (tail, dtype) in layouts.items()}
+    table = TorqueTable(prepared, n, altitude=altitude)
+    kept = {k: np.empty((n,) + tail, dtype) for k, (tail, dtype) in layouts.items()}
     # The index's UTC times: written chunk by chunk from the chunks' own (converted there
-    # from the seconds, in parallel with workers) unless the caller gave them.
-    utc = empty(n, "datetime64[ns]") if run.seconds_given else None
-    with _SECONDS.holding(run.t_s if procs > 1 else None) as shared_t_s:
-        if shared_t_s is not None:
-            # The seconds in shared memory too: a worker started earlier maps them rather
-            # than receiving a copy (cbers_srp.workers).
-            run.t_s = shared_t_s
-        slow = SlowInputs(prepared, run.t_s, env_step_s, lambda: run.t_utc)
-        laps("setup")
-        task = _OnePass(run, table, kept, utc, slow, shadow_in_torque, laps)
-        run_tasks(task_ranges(n, run.chunk_size), task, procs, progress=progress, laps=laps)
+    # from the seconds) unless the caller gave them.
+    utc = np.empty(n, "datetime64[ns]") if run.seconds_given else None
+    slow = SlowInputs(prepared, run.t_s, env_step_s, lambda: run.t_utc)
+    laps("setup")
+    _one_pass(run, table, kept, utc, slow, shadow_in_torque, laps, progress)
     frame = table.frame(run.t_utc) if utc is None else table.frame(utc, copy=False)
     laps("assembly")
     return TorqueRun(frame, kept)
 
 
-class _SecondsBuffer:
-    """One shared array for the seconds of the runs with workers, reused run after run: its
-    pages stay in memory, so a run's seconds are copied there at memory speed rather than at
-    a page fault per 4 KiB (1.2 of a 30-day run's 90 ms, measured for issue 16).  It holds
-    the longest run's seconds (25 MB for a year at 10 s); a run in another thread meanwhile
-    gets an array of its own.  Nothing a run returns refers to it."""
+def _one_pass(run, table, kept, utc, slow, shadow_in_torque, laps, progress) -> None:
+    """The pass of :func:`run_torques`: chunk by chunk, the geometry then the torques written
+    into the table, the kept arrays and the UTC times."""
 
-    def __init__(self):
-        self.array: np.ndarray | None = None
-        self.lock = threading.Lock()
+    def node_geometry(idx):
+        g = run.at(idx)
+        return g if shadow_in_torque else g.without_shadow()
 
-    @contextlib.contextmanager
-    def holding(self, t_s):
-        """A shared copy of ``t_s`` for the duration of a run (None for None or no epochs)."""
-        if t_s is None or not t_s.size:
-            yield None
-            return
-        mine = self.lock.acquire(blocking=False)
-        try:
-            if mine and (self.array is None or self.array.size < t_s.size):
-                self.array = None  # the old pages go before the new ones are taken
-                self.array = shared_empty(t_s.size, np.float64)
-            out = self.array[:t_s.size] if mine else shared_empty(t_s.size, np.float64)
-            np.copyto(out, t_s)
-            yield out
-        finally:
-            if mine:
-                self.lock.release()
-
-
-_SECONDS = _SecondsBuffer()
-
-
-class _OnePass:
-    """The task of :func:`run_torques` (:func:`cbers_srp.workers.run_tasks`): epochs
-    ``i0:i1`` chunk by chunk, the geometry then the torques written into the table, the
-    kept arrays and the UTC times.  A class rather than a closure so that it pickles, its
-    arrays in shared memory by reference, for a worker started by an earlier run."""
-
-    def __init__(self, run, table, kept, utc, slow, shadow_in_torque, laps):
-        self.run, self.table, self.kept, self.utc = run, table, kept, utc
-        self.slow, self.shadow_in_torque, self.laps = slow, shadow_in_torque, laps
-
-    def node_geometry(self, idx):
-        g = self.run.at(idx)
-        return g if self.shadow_in_torque else g.without_shadow()
-
-    def __call__(self, i0: int, i1: int) -> None:
-        run, table, kept, utc, slow, laps = (self.run, self.table, self.kept, self.utc,
-                                             self.slow, self.laps)
-        for c0 in range(i0, i1, run.chunk_size):
-            sl = slice(c0, min(c0 + run.chunk_size, i1))
-            g = run.chunk(sl.start, sl.stop, laps, table.geometry_out(sl, self.shadow_in_torque))
-            if utc is not None:
-                utc[sl] = g.t_utc
-            for k in kept:
-                kept[k][sl] = getattr(g, k)
-            if not self.shadow_in_torque:
-                g = g.without_shadow()
-            inputs = slow.for_chunk(sl, g, self.node_geometry, laps) if slow else None
-            table.write(sl, g, laps, inputs)
+    n = len(run)
+    for c0 in range(0, n, run.chunk_size):
+        sl = slice(c0, min(c0 + run.chunk_size, n))
+        g = run.chunk(sl.start, sl.stop, laps, table.geometry_out(sl, shadow_in_torque))
+        if utc is not None:
+            utc[sl] = g.t_utc
+        for k in kept:
+            kept[k][sl] = getattr(g, k)
+        if not shadow_in_torque:
+            g = g.without_shadow()
+        inputs = slow.for_chunk(sl, g, node_geometry, laps) if slow else None
+        table.write(sl, g, laps, inputs)
+        if progress is not None:
+            progress(sl.stop / n)
 
 
 def tabulate(geometry: Geometry, include=("srp", "fk"), *, altitude: bool = False,
