@@ -326,6 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate_arguments(sim)
     sim.set_defaults(func=_simulate)
     _add_fetch_command(sub)
+    _add_screen_command(sub)
     return parser
 
 
@@ -532,8 +533,9 @@ def _choose(tles, args, shown):
                        f"NAME or NORAD number: {_few(held, 45)}") from None
 
 
-def _skip_warning(tles, notes, tle) -> str:
-    """The one warning line for the sets skipped (and the notes of the source)."""
+def _skip_warning(tles, notes, tle, then: str | None = None) -> str:
+    """The one warning line for the sets skipped (and the notes of the source); ``then``:
+    what goes on (default: the run with ``tle``)."""
     parts = list(notes)
     if tles.errors:
         first = tles.errors[0]
@@ -541,8 +543,9 @@ def _skip_warning(tles, notes, tle) -> str:
         where = ", ".join(first._where()[1:])
         parts.append(f"skipped {len(tles.errors)} of {len(tles) + len(tles.errors)} {unit} "
                      f"that cannot be read (the first: {where}: {first.reason})")
-    name = tle.name.strip() or "(no name)"
-    return f"{PROG}: warning: {'; '.join(parts)}; the run goes on with {name} [{tle.norad_id}]\n"
+    if then is None:
+        then = f"the run goes on with {tle.name.strip() or '(no name)'} [{tle.norad_id}]"
+    return f"{PROG}: warning: {'; '.join(parts)}; {then}\n"
 
 
 def _load_norad(args):
@@ -1173,6 +1176,94 @@ def _error_line(stderr, message) -> int:
     stderr.write(line + "\n")
     stderr.flush()
     return 2
+
+
+# --------------------------------------------------------------------------- screen
+
+MAX_JOBS = 256
+"""Most --jobs of ``screen`` (each is a process; more than the cores only share them)."""
+
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")  # a spreadsheet reads these as a formula
+
+
+def _jobs(text: str) -> int:
+    return _whole(text, MAX_JOBS, "more processes than make sense")
+
+
+def _add_screen_command(sub) -> None:
+    s = sub.add_parser(
+        "screen", help="screen a catalogue: one CSV row per satellite (SRP torque peak, mean, "
+                       "impulse per orbit, sunlit fraction)",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=textwrap.fill(
+            "Propagate every element set of CATALOGUE (TLE or OMM) on one UTC time grid "
+            "(SGP4, 256 satellites at a time) and reduce each satellite's solar-radiation-"
+            "pressure torque (the CBERS-4A facet model, conical shadow) to one CSV row: "
+            "norad_id, name, period_min, peak_torque_Nm, mean_torque_Nm (|N| over the grid), "
+            "impulse_per_orbit_Nms (the inertial angular impulse over the span per orbital "
+            "period), sunlit_fraction, and a note where SGP4 fails for that satellite. "
+            "Element sets that cannot be read are skipped with one warning line. The rows "
+            "are the same bit for bit whatever --jobs.", 79),
+        epilog=f"example:\n  {PROG} screen active.tle --days 1 --step 60 -o screen.csv")
+    s.add_argument("catalogue", metavar="CATALOGUE",
+                   help="a TLE or OMM file of one or many satellites ('-' for standard input)")
+    s.add_argument("--days", metavar="D", type=_positive_days, default=1.0,
+                   help="the span of the grid in days (default 1)")
+    s.add_argument("--step", metavar="SECONDS", type=_positive_seconds, default=60.0,
+                   help="the grid's step (default 60)")
+    s.add_argument("--start", metavar="UTC", type=_utc_time, default=None,
+                   help="the grid's first time, ISO 8601 (default: the newest epoch of the "
+                        "catalogue)")
+    s.add_argument("--jobs", metavar="N", type=_jobs, default=None,
+                   help="processes that share the satellites (default: the cores this "
+                        "process may use)")
+    s.add_argument("-o", "--output", metavar="FILE", type=pathlib.Path, default=None,
+                   help="write the CSV to FILE (replaced whole when complete); default: "
+                        "standard output")
+    s.set_defaults(func=_screen)
+
+
+def _csv_text(x: str) -> str:
+    """A text cell a spreadsheet shows as text (OWASP's advice on CSV injection)."""
+    return "'" + x if x.startswith(_FORMULA_START) else x
+
+
+def _screen(args, stdout, stderr) -> int:
+    from .catalogue import read_skipping
+    from .screen import screen
+
+    _need_stdout(stdout, "the table" if args.output is None else "the summary line")
+    shown = "- (standard input)" if args.catalogue == "-" else _display(args.catalogue, 40)
+    try:
+        tles, notes = read_skipping(args.catalogue)
+    except TleError as exc:
+        raise CliError(_source_problem(shown, exc).args[0].replace("--tle ", "", 1)) from None
+    if tles.errors or notes:
+        stderr.write(_skip_warning(tles, notes, None, f"screening the {len(tles)} others"))
+        stderr.flush()
+    try:
+        with warnings.catch_warnings():
+            # Each set's distance from its epoch is the grid's choice: not one line each.
+            warnings.simplefilter("ignore", PropagationRangeWarning)
+            table = screen(list(tles), args.days, args.step, start=args.start, jobs=args.jobs)
+    except ValueError as exc:  # the span, checked against the step (screen_times)
+        msg = str(exc)
+        raise CliError("--" + msg if msg.startswith(("days:", "start:")) else msg) from None
+    for c in ("name", "note"):
+        table[c] = [_csv_text(_printable(x)) for x in table[c]]
+    text = table.to_csv(index=False, lineterminator="\n")
+    if args.output is None:
+        _write_stdout(stdout, text, "the table", "send stdout to a file, or use -o FILE")
+        return 0
+    try:
+        replace_file(args.output, text.encode("utf-8"))
+    except OSError as exc:
+        raise CliError(f"-o {_display(args.output)}: cannot write the file "
+                       f"({exc.strerror or exc})") from None
+    _write_stdout(stdout, f"{PROG} screen: wrote {args.output}: {len(table)} satellites, "
+                  f"{int(table['note'].eq('').sum())} screened\n", "the summary line",
+                  f"{_display(args.output)} is written")
+    return 0
 
 
 def main(argv=None, stdout=None, stderr=None) -> int:

@@ -42,7 +42,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ._timing import Laps
-from ._validate import shown
+from ._validate import shown, vectors3
 from .attitude import array_angle_components, nadir_axes_components
 from .constants import MU_WGS72_KM3_S2
 from .orbit import (PropagationError, Sgp4Propagator, check_above_earth, first_failure, time_axis,
@@ -241,6 +241,22 @@ class GeometryRun:
         chunk to be written into, ``"shadow"`` (n,) and ``"sun_body"`` (3, n), e.g. the
         columns of the torque table, so that they are not copied there afterwards)."""
         return self._geometry(slice(i0, i1), i0, laps, out or {})
+
+    def from_states(self, r_km, v_km_s) -> Geometry:
+        """The geometry of every epoch from SGP4 states propagated elsewhere (TEME, ``(N,
+        3)`` km and km/s, e.g. by ``sgp4.api.SatrecArray`` for many satellites at once,
+        :mod:`cbers_srp.screen`): the same numbers as :meth:`chunk` over the whole axis for
+        the same states.  A non-finite state raises :class:`cbers_srp.orbit.PropagationError`
+        as :meth:`chunk` does.  SGP4 runs only (the Kepler propagator has its own anomalies)."""
+        if self._sgp4 is None:
+            raise ValueError("from_states: the run's propagator is 'kepler'; states come from SGP4")
+        n = len(self)
+        r, v = vectors3(r_km, "r_km", "km"), vectors3(v_km_s, "v_km_s", "km/s")
+        if r.shape != (n, 3) or v.shape != (n, 3):
+            raise ValueError(f"r_km, v_km_s: expected shape ({n}, 3), got {r.shape}, {v.shape}")
+        s, tu = self.t_s, self.utc(slice(0, n))
+        r_sun = sun_position_km(tu) if self._sun is None else self._sun.position_km(tu)
+        return self._derived(0, s, tu, r, v, r_sun, None, None, Laps(None), {})
 
     def at(self, idx, laps: Laps | None = None) -> Geometry:
         """The geometry of the epochs ``idx`` (increasing indices into the time axis, not
