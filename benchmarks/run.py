@@ -27,7 +27,9 @@ A's beside its wall time over A's; the targets of (1) and (3) are on CPU time (i
 7. the peak memory of (1) over the year in a fresh interpreter (tracemalloc, and the rise
    of the peak RSS): <= 2 x the table;
 8. ``make book`` from ``make clean`` (every notebook executed): target <= 45 s, with the
-   execution time of each notebook from the build's log.
+   execution time of each notebook from the build's log;
+9. ``screen.screen`` on the shipped catalogue, one day at 60 s: <= 1.5 ms of CPU per
+   satellite on one process, and >= 1.8 x the throughput on two jobs than on one.
 
 The machine is shared, so the cases run interleaved (the order turned each round),
 ``--repeats`` times; each figure gives the best and the median and the 1-minute load
@@ -63,7 +65,9 @@ CHAPTER5_STEP_S = 120.0
 DAY_S = 86400.0
 
 TARGETS = {"srp": 1.35, "kepler": 0.5, "env": 3.0, "error": 0.005,
-           "chapter5_s": 3.0, "memory": 2.0, "book_s": 45.0, "loop": 100.0}
+           "chapter5_s": 3.0, "memory": 2.0, "book_s": 45.0, "loop": 100.0,
+           "screen_ms": 1.5, "screen_speedup": 1.8}
+CATALOGUE = ROOT / "src" / "cbers_srp" / "data" / "tle" / "celestrak_active_20200122.tle"
 
 
 def _setup(days=None):
@@ -228,6 +232,37 @@ def bench_kepler_solver(repeats, n=1_000_000, seed=5):
     return {"ns_per_solve": min(times) / n * 1e9, "mean_it_low_e": float(it[low].mean()),
             "max_it_low_e": int(it[low].max()), "mean_it_all": float(it.mean()),
             "max_it_all": int(it.max()), "max_residual_rad": float(residual.max()), "n": n}
+
+
+def bench_screen(repeats):
+    """Figure 9: the shipped catalogue screened (``cbers_srp.screen``), one day at 60 s, on
+    one process and on two jobs, interleaved (the CPU time counts the pool's processes,
+    reaped when the call returns)."""
+    from cbers_srp.catalogue import read_tles
+    from cbers_srp.screen import screen
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the catalogue's skipped sets, its old epochs
+        sets = read_tles(CATALOGUE, on_error="skip")
+        screen(sets[:10], jobs=1)  # imports and first-call caches outside the timings
+        runs = interleaved({"jobs_1": lambda: screen(sets, jobs=1),
+                            "jobs_2": lambda: screen(sets, jobs=2)}, repeats)
+    return {"n": len(sets), "runs": runs}
+
+
+def screen_rows(scr):
+    """Figure 9's rows: CPU per satellite on one process, two jobs' throughput over one."""
+    one, two, n = scr["runs"]["jobs_1"], scr["runs"]["jobs_2"], scr["n"]
+    per = best(one, "cpu") / n * 1e3
+    speedup = best(one) / best(two)
+    return [("9. screen, the catalogue, 1 day at 60 s, one process",
+             f"{per:.2f} ms CPU per satellite ({n} satellites; best {best(one):.2f} s wall, "
+             f"median {median(one):.2f} s; load {_loads(one)})",
+             f"<= {TARGETS['screen_ms']} ms", _verdict(per <= TARGETS["screen_ms"])),
+            ("9'. screen, two jobs' throughput / one's",
+             f"{speedup:.2f} x (two jobs best {best(two):.2f} s wall, "
+             f"{best(two, 'cpu') / n * 1e3:.2f} ms CPU per satellite; load {_loads(two)})",
+             f">= {TARGETS['screen_speedup']} x", _verdict(speedup >= TARGETS["screen_speedup"]))]
 
 
 def bench_plain_loop(tle, sc, repeats, chunk):
@@ -557,12 +592,14 @@ def main(argv=None) -> int:
     ks = bench_kepler_solver(min(args.repeats, 3))
     pl = bench_plain_loop(tle, sc, args.repeats, chunk)
     mem = bench_memory(chunk, args.days)
+    print("  the catalogue screened, one and two jobs ...", flush=True)
+    scr = bench_screen(min(args.repeats, 3))
     book = None
     if not args.skip_book:
         print("  make book ...", flush=True)
         book = bench_book(args.book_repeats)
     machine["load average at end"] = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    rows = figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n)
+    rows = figure_rows(year, month, ch5, errors, full, ks, pl, mem, book, n) + screen_rows(scr)
     table = _table(("figure", "measured", "target", "result"), rows)
     print()
     print(table)
