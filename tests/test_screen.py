@@ -120,3 +120,38 @@ def test_cli_screen_writes_one_row_per_satellite(tmp_path):
         err = io.StringIO()
         assert cli.main(["screen", str(text), *argv], io.StringIO(), err) == 2
         assert word in err.getvalue() and len(err.getvalue().splitlines()) == 1
+
+
+@pytest.mark.parametrize("how, status", [("group-sigint", 130), ("sigterm", 143)])
+def test_cli_screen_ended_mid_run_leaves_no_process(how, status):
+    """Ctrl-C (the whole group) or SIGTERM while two jobs screen the catalogue: the status,
+    one line on stderr, and no process of the session left once it has ended."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from test_workers import _wait_gone
+
+    proc = subprocess.Popen([sys.executable, "-m", "cbers_srp", "screen",
+                             os.path.join(ROOT, CATALOGUE), "--jobs", "2", "--days", "0.5"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while len(_children(proc.pid)) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)  # until the pool's two processes are there
+        assert len(_children(proc.pid)) >= 2 and proc.poll() is None
+        if how == "group-sigint":
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            os.kill(proc.pid, signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:  # pragma: no cover - only when an assertion failed above
+            proc.kill()
+            proc.wait(60)
+    assert proc.returncode == status, err
+    why = "interrupted" if status == 130 else "terminated (SIGTERM)"
+    assert err.splitlines() == [f"cbers-srp: {why}; nothing was written"], err
+    assert _wait_gone(proc.pid) == []

@@ -1296,10 +1296,13 @@ def main(argv=None, stdout=None, stderr=None) -> int:
     except KeyboardInterrupt as exc:
         signum = exc.signum if isinstance(exc, _Terminated) else signal.SIGINT
         why, status = _STOPS.get(signum, ("interrupted", 130))
-        out = _display(getattr(args, "out", ""))
+        target = getattr(args, "out", None) or getattr(args, "output", None)  # simulate, screen
+        out = _display(target or "")
         _end_progress_line(stderr)
         if getattr(args, "committed", False):  # the signal came during the commit: it waited
             stderr.write(f"{PROG}: {why} after the results were complete; they are in {out}\n")
+        elif target is None:
+            stderr.write(f"{PROG}: {why}; nothing was written\n")
         else:
             stderr.write(f"{PROG}: {why}; no partial file left in {out} "
                          "(the run's temporary files are removed)\n")

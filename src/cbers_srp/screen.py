@@ -144,18 +144,28 @@ def _on_pool(jobs: int, args) -> list:
     platform forks safely (Linux: no helper process, no re-import of the caller's script),
     else spawned (then a script must guard its call with ``if __name__ == "__main__":``).
     The pool's processes exit before this returns; an exception here (Ctrl-C) cancels the
-    blocks not started."""
+    blocks not started and waits for the running ones (one block each: bounded)."""
     import multiprocessing
     import sys
     from concurrent.futures import ProcessPoolExecutor
 
     method = "fork" if sys.platform.startswith("linux") else "spawn"
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context(method))
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context(method),
+                               initializer=_pool_process_start)
     try:
         futures = [pool.submit(screen_block, *a) for a in args]
         return [f.result() for f in futures]
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _pool_process_start() -> None:
+    """In a pool's process: Ctrl-C is the caller's to handle (it reaches the whole process
+    group; here it would end the process with a traceback), SIGTERM ends it at once."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def screen_block(sets, t_utc, spacecraft=None) -> list[tuple]:
