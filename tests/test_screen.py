@@ -155,3 +155,31 @@ def test_cli_screen_ended_mid_run_leaves_no_process(how, status):
     why = "interrupted" if status == 130 else "terminated (SIGTERM)"
     assert err.splitlines() == [f"cbers-srp: {why}; nothing was written"], err
     assert _wait_gone(proc.pid) == []
+
+
+def test_cli_screen_a_pool_process_killed_is_one_line(monkeypatch, tmp_path):
+    """A pool process that dies (SIGKILL, the out-of-memory killer): one line, exit 2,
+    nothing written, no process left."""
+    import signal
+
+    from cbers_srp import geometry
+
+    real, parent = geometry.GeometryRun, os.getpid()
+
+    def dies(*args, **kwargs):
+        if os.getpid() != parent:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(geometry, "GeometryRun", dies)  # the forked pool inherits it
+    cat = tmp_path / "cat.tle"
+    with open(os.path.join(ROOT, CATALOGUE)) as f:
+        cat.write_text("".join(f.readlines()[:3 * 300]))  # 300 satellites: two blocks
+    before = _children(os.getpid())
+    err = io.StringIO()
+    assert cli.main(["screen", str(cat), "--days", "0.1", "--jobs", "2", "-o",
+                     str(tmp_path / "s.csv")], io.StringIO(), err) == 2
+    assert err.getvalue().startswith("cbers-srp: error: a process of the pool ended")
+    assert len(err.getvalue().splitlines()) == 1 and len(err.getvalue()) < 200
+    assert not (tmp_path / "s.csv").exists()
+    assert _children(os.getpid()) == before

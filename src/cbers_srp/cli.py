@@ -1241,6 +1241,8 @@ def _screen(args, stdout, stderr) -> int:
     if tles.errors or notes:
         stderr.write(_skip_warning(tles, notes, None, f"screening the {len(tles)} others"))
         stderr.flush()
+    from concurrent.futures.process import BrokenProcessPool
+
     try:
         with warnings.catch_warnings():
             # Each set's distance from its epoch is the grid's choice: not one line each.
@@ -1249,6 +1251,10 @@ def _screen(args, stdout, stderr) -> int:
     except ValueError as exc:  # the span, checked against the step (screen_times)
         msg = str(exc)
         raise CliError("--" + msg if msg.startswith(("days:", "start:")) else msg) from None
+    except BrokenProcessPool:
+        raise CliError("a process of the pool ended before its satellites were screened "
+                       "(killed, or out of memory); nothing written; run again, or with "
+                       "--jobs 1") from None
     for c in ("name", "note"):
         table[c] = [_csv_text(_printable(x)) for x in table[c]]
     text = table.to_csv(index=False, lineterminator="\n")
