@@ -11,7 +11,7 @@ CBERS-4A's by default), reduced to the numbers asked for instead of a table per 
 * ``peak_torque_Nm``, ``mean_torque_Nm``: the largest and the mean |N| of the facet model's
   SRP torque over the grid, N m (body axes, shadow included);
 * ``impulse_per_orbit_Nms``: the norm of the torque's angular impulse in inertial axes over
-  the span (trapezoid rule, :func:`cbers_srp.momentum.inertial_torque_Nm`), scaled to one
+  the span (trapezoid rule; A^T N as :func:`cbers_srp.momentum.inertial_torque_Nm`), scaled to one
   orbital period, N m s: the secular momentum a wheel set gathers per orbit;
 * ``sunlit_fraction``: the mean fraction of the Sun's disc seen (conical shadow), 0-1.
 
@@ -207,7 +207,6 @@ def _row(elements, t_utc, err, r, v, spacecraft, prepared) -> tuple:
 def _reduce(g, period_s: float, prepared) -> tuple[float, float, float, float]:
     """peak |N|, mean |N|, the inertial impulse per orbit and the mean sunlit fraction of
     the geometry ``g`` (``prepared``: the ``"srp"`` model prepared for its spacecraft)."""
-    from .momentum import inertial_torque_Nm
     from .torque_table import TorqueTable
 
     n = len(g)
@@ -216,10 +215,15 @@ def _reduce(g, period_s: float, prepared) -> tuple[float, float, float, float]:
     col = table.index
     norm = table.block[col["N_norm_Nm"]]
     j = col["Nx_Nm"]
-    torque = table.block[j:j + 3].T
-    inertial = inertial_torque_Nm(torque, g.body_frame)
-    dt = (g.t_s[-1] - g.t_s[0]) / (n - 1)  # a uniform grid
-    impulse = dt * (inertial.sum(axis=0) - 0.5 * (inertial[0] + inertial[-1]))
+    nx, ny, nz = table.block[j:j + 3]
+    a = g.body_frame  # inertial -> body: the inertial torque is A^T N (momentum.inertial_torque_Nm)
     span_s = g.t_s[-1] - g.t_s[0]
+    dt = span_s / (n - 1)  # a uniform grid: the trapezoid rule is a sum less half the ends
+    impulse = []
+    for k in range(3):
+        c = a[:, 0, k] * nx
+        c += a[:, 1, k] * ny
+        c += a[:, 2, k] * nz
+        impulse.append(dt * (float(c.sum()) - 0.5 * (c[0] + c[-1])))
     per_orbit = math.sqrt(impulse[0] ** 2 + impulse[1] ** 2 + impulse[2] ** 2) * period_s / span_s
     return (float(norm.max()), float(norm.mean()), per_orbit, float(g.shadow.mean()))
