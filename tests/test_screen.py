@@ -183,3 +183,38 @@ def test_cli_screen_a_pool_process_killed_is_one_line(monkeypatch, tmp_path):
     assert len(err.getvalue().splitlines()) == 1 and len(err.getvalue()) < 200
     assert not (tmp_path / "s.csv").exists()
     assert _children(os.getpid()) == before
+
+
+def test_cli_screen_a_stopped_pool_process_ends_the_run_within_a_bound():
+    """Issue 23: a stopped worker hung a run.  A pool process stopped with SIGSTOP: the
+    screening ends with one line (exit 2) once it has been stopped for STOPPED_BOUND_S
+    (1 s here), and no process of its session is left."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from test_workers import _wait_gone
+
+    script = ("import sys\nimport cbers_srp.screen as s\ns.STOPPED_BOUND_S = 1.0\n"
+              "from cbers_srp.cli import main\n"
+              f"sys.exit(main(['screen', {os.path.join(ROOT, CATALOGUE)!r}, '--jobs', '2', "
+              "'--days', '1']))\n")
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while len(_children(proc.pid)) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        pool = _children(proc.pid)
+        assert len(pool) >= 2 and proc.poll() is None
+        os.kill(pool[0], signal.SIGSTOP)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:  # pragma: no cover - only when an assertion failed above
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(60)
+    assert proc.returncode == 2, err
+    assert err.splitlines() == ["cbers-srp: error: a process of the pool has been stopped for "
+                                "more than 1 s (SIGSTOP?); the pool was ended; nothing written"]
+    assert _wait_gone(proc.pid) == []

@@ -1243,6 +1243,8 @@ def _screen(args, stdout, stderr) -> int:
         stderr.flush()
     from concurrent.futures.process import BrokenProcessPool
 
+    from .screen import PoolStoppedError
+
     try:
         with warnings.catch_warnings():
             # Each set's distance from its epoch is the grid's choice: not one line each.
@@ -1255,6 +1257,8 @@ def _screen(args, stdout, stderr) -> int:
         raise CliError("a process of the pool ended before its satellites were screened "
                        "(killed, or out of memory); nothing written; run again, or with "
                        "--jobs 1") from None
+    except PoolStoppedError as exc:
+        raise CliError(f"{exc}; nothing written") from None
     for c in ("name", "note"):
         table[c] = [_csv_text(_printable(x)) for x in table[c]]
     text = table.to_csv(index=False, lineterminator="\n")

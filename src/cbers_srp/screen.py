@@ -35,7 +35,7 @@ from ._validate import finite_float, shown
 from .workers import usable_cores
 
 __all__ = ["screen", "screen_block", "screen_times", "SCREEN_COLUMNS", "DEFAULT_BLOCK_SIZE",
-           "MAX_SCREEN_EPOCHS"]
+           "MAX_SCREEN_EPOCHS", "PoolStoppedError", "STOPPED_BOUND_S"]
 
 DEFAULT_BLOCK_SIZE = 256
 """Satellites per SGP4 call (``SatrecArray``) and per task."""
@@ -144,19 +144,65 @@ def _on_pool(jobs: int, args) -> list:
     platform forks safely (Linux: no helper process, no re-import of the caller's script),
     else spawned (then a script must guard its call with ``if __name__ == "__main__":``).
     The pool's processes exit before this returns; an exception here (Ctrl-C) cancels the
-    blocks not started and waits for the running ones (one block each: bounded)."""
+    blocks not started and waits for the running ones (one block each: bounded).  A pool
+    process stopped (SIGSTOP) for ``STOPPED_BOUND_S`` ends the call with
+    :class:`PoolStoppedError`, the pool's processes killed, rather than a wait without end."""
     import multiprocessing
     import sys
     from concurrent.futures import ProcessPoolExecutor
 
     method = "fork" if sys.platform.startswith("linux") else "spawn"
+    before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context(method),
                                initializer=_pool_process_start)
+    ours: list = []
     try:
         futures = [pool.submit(screen_block, *a) for a in args]
-        return [f.result() for f in futures]
+        ours = [p for p in multiprocessing.active_children() if p not in before]
+        return [_result(f, ours) for f in futures]
+    except PoolStoppedError:
+        for p in ours:  # SIGKILL ends a stopped process too; the pool then shuts down
+            p.kill()
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+class PoolStoppedError(RuntimeError):
+    """A process of :func:`screen`'s pool stayed stopped (SIGSTOP) for ``STOPPED_BOUND_S``."""
+
+
+STOPPED_BOUND_S = 10.0
+"""How long a pool process may stay stopped (SIGSTOP, a debugger) before :func:`screen`
+gives up on it."""
+
+
+def _result(future, processes):
+    """``future.result()``, waiting while no process of ``processes`` stays stopped."""
+    import time
+
+    stopped_since = None
+    while True:
+        try:
+            return future.result(timeout=0.2)
+        except TimeoutError:
+            pass
+        if not any(_stopped(p.pid) for p in processes):
+            stopped_since = None
+        elif stopped_since is None:
+            stopped_since = time.monotonic()
+        elif time.monotonic() - stopped_since > STOPPED_BOUND_S:
+            raise PoolStoppedError(f"a process of the pool has been stopped for more than "
+                                   f"{STOPPED_BOUND_S:g} s (SIGSTOP?); the pool was ended")
+
+
+def _stopped(pid) -> bool:
+    """Whether process ``pid`` is stopped (state T in /proc; False where there is none)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] in ("T", "t")
+    except (OSError, IndexError, TypeError):
+        return False
 
 
 def _pool_process_start() -> None:
