@@ -204,10 +204,13 @@ class GeometryRun:
         # A two-body orbit through the Earth is refused here, naming the elements, not by
         # the shadow model at its first epoch inside (SGP4 stops such an orbit itself).
         self._kepler = check_above_earth(self.elements) if propagator == "kepler" else None
-        # The Sun on its fixed 10 min grid, once for the span when the times are dense:
-        # the same grid points, so the same bits, as sun_position_km per chunk.
-        self._sun = (SunGrid.covering(self.utc([0, -1]), n_times=self.t_s.size)
-                     if self.t_s.size else None)
+
+    @functools.cached_property
+    def _sun(self) -> SunGrid | None:
+        """The Sun on its fixed 10 min grid, once for the span when the times are dense (the
+        same grid points, so the same bits, as sun_position_km per chunk); built at its first
+        use, so that a run given the Sun's positions (:meth:`from_states`) never builds it."""
+        return SunGrid.covering(self.utc([0, -1]), n_times=self.t_s.size) if self.t_s.size else None
 
     def __len__(self) -> int:
         return int(self.t_s.size)
@@ -242,12 +245,15 @@ class GeometryRun:
         columns of the torque table, so that they are not copied there afterwards)."""
         return self._geometry(slice(i0, i1), i0, laps, out or {})
 
-    def from_states(self, r_km, v_km_s) -> Geometry:
+    def from_states(self, r_km, v_km_s, r_sun_km=None) -> Geometry:
         """The geometry of every epoch from SGP4 states propagated elsewhere (TEME, ``(N,
         3)`` km and km/s, e.g. by ``sgp4.api.SatrecArray`` for many satellites at once,
         :mod:`cbers_srp.screen`): the same numbers as :meth:`chunk` over the whole axis for
-        the same states.  A non-finite state raises :class:`cbers_srp.orbit.PropagationError`
-        as :meth:`chunk` does.  SGP4 runs only (the Kepler propagator has its own anomalies)."""
+        the same states.  ``r_sun_km``: the Sun at the run's UTC times, ``(N, 3)`` km TEME,
+        as :func:`cbers_srp.sun.sun_position_km` gives it (default computed here), e.g. once
+        for many satellites on one grid.  A non-finite state raises
+        :class:`cbers_srp.orbit.PropagationError` as :meth:`chunk` does.  SGP4 runs only
+        (the Kepler propagator has its own anomalies)."""
         if self._sgp4 is None:
             raise ValueError("from_states: the run's propagator is 'kepler'; states come from SGP4")
         n = len(self)
@@ -255,7 +261,12 @@ class GeometryRun:
         if r.shape != (n, 3) or v.shape != (n, 3):
             raise ValueError(f"r_km, v_km_s: expected shape ({n}, 3), got {r.shape}, {v.shape}")
         s, tu = self.t_s, self.utc(slice(0, n))
-        r_sun = sun_position_km(tu) if self._sun is None else self._sun.position_km(tu)
+        if r_sun_km is not None:
+            r_sun = vectors3(r_sun_km, "r_sun_km", "km")
+            if r_sun.shape != (n, 3):
+                raise ValueError(f"r_sun_km: expected shape ({n}, 3), got {r_sun.shape}")
+        else:
+            r_sun = sun_position_km(tu) if self._sun is None else self._sun.position_km(tu)
         return self._derived(0, s, tu, r, v, r_sun, None, None, Laps(None), {})
 
     def at(self, idx, laps: Laps | None = None) -> Geometry:

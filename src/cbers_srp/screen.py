@@ -221,6 +221,7 @@ def screen_block(sets, t_utc, spacecraft=None) -> list[tuple]:
     from sgp4.api import SatrecArray
 
     from .spacecraft import cbers4a
+    from .sun import sun_position_km
     from .timeutil import julian_date_utc
     from .torque_models import prepare_models, resolve_include
 
@@ -228,13 +229,17 @@ def screen_block(sets, t_utc, spacecraft=None) -> list[tuple]:
     prepared = prepare_models(resolve_include(("srp",)), sc, {})  # once: the same for all
     jd, fr = julian_date_utc(t_utc)
     err, r, v = SatrecArray([e.satrec() for e in sets]).sgp4(jd, fr)
-    return [_row(e, t_utc, err[k], r[k], v[k], sc, prepared) for k, e in enumerate(sets)]
+    r_sun = sun_position_km(t_utc)  # one Sun for the block: the same bits as each run's own
+    return [_row(e, t_utc, (err[k], r[k], v[k], r_sun), sc, prepared)
+            for k, e in enumerate(sets)]
 
 
-def _row(elements, t_utc, err, r, v, spacecraft, prepared) -> tuple:
+def _row(elements, t_utc, states, spacecraft, prepared) -> tuple:
+    """One satellite's row from its SGP4 ``states`` (codes, r, v) and the Sun's."""
     from .geometry import GeometryRun
     from .orbit import PropagationError
 
+    err, r, v, r_sun = states
     head = (int(elements.norad_id), str(elements.name or ""), elements.period_s / 60.0)
     nan = (math.nan,) * 4
     if err.any():
@@ -244,7 +249,7 @@ def _row(elements, t_utc, err, r, v, spacecraft, prepared) -> tuple:
         return head + nan + ("SGP4 gave a non-finite state",)
     try:
         run = GeometryRun(elements, t_utc, spacecraft=spacecraft)
-        g = run.from_states(r, v)
+        g = run.from_states(r, v, r_sun)
     except (PropagationError, ValueError) as exc:
         return head + nan + (str(exc).splitlines()[0][:200],)
     return head + _reduce(g, elements.period_s, prepared) + ("",)
