@@ -11,15 +11,16 @@ CBERS-4A's by default), reduced to the numbers asked for instead of a table per 
 * ``peak_torque_Nm``, ``mean_torque_Nm``: the largest and the mean |N| of the facet model's
   SRP torque over the grid, N m (body axes, shadow included);
 * ``impulse_per_orbit_Nms``: the norm of the torque's angular impulse in inertial axes over
-  the span (trapezoid rule; A^T N as :func:`cbers_srp.momentum.inertial_torque_Nm`), scaled to one
-  orbital period, N m s: the secular momentum a wheel set gathers per orbit;
+  the span (trapezoid rule; A^T N as :func:`cbers_srp.momentum.inertial_torque_Nm`), scaled
+  to one orbital period, N m s: the secular momentum a wheel set gathers per orbit;
 * ``sunlit_fraction``: the mean fraction of the Sun's disc seen (conical shadow), 0-1.
 
 A satellite whose SGP4 fails on the grid (decayed, or elements SGP4 refuses) gets NaN and a
 ``note`` saying why; the others are unaffected.  Parallelism goes across the blocks: a task
 is one block, run in this process (``jobs=1``, or a single block), on a local process pool
-(``jobs`` processes that exit before the call returns, :func:`_on_pool`), or on
-any ``concurrent.futures.Executor`` given (a Dask cluster's ``client.get_executor()``).
+(``jobs`` processes that exit before the call returns; one stopped for ``STOPPED_BOUND_S``
+ends the call with :class:`PoolStoppedError`), or on any ``concurrent.futures.Executor``
+given (a Dask cluster's ``client.get_executor()``).
 The blocks and the code do not depend on where they run, so the rows are the same bit for
 bit whatever the engine and the number of jobs (``tests/test_screen.py``).
 """
