@@ -121,9 +121,6 @@ MAX_DAYS = 73_049
 MAX_ORBITS = 10_000_000
 """Most --orbits: more than any orbit fits in 1900-2100 (1.3 million of the shortest, 80 min)."""
 
-MAX_WORKERS = 256
-"""Most --workers (each is a process; more than the cores only share them)."""
-
 _CSV_ROWS_PER_WRITE = 50_000
 _SUN_FROM = np.datetime64("1900-01-01", "ns")  # cbers_srp.sun's checked span
 _SUN_TO = np.datetime64("2100-01-01", "ns")
@@ -219,10 +216,6 @@ def _orbit_count(text: str) -> int:
 
 def _chunk_size(text: str) -> int:
     return _whole(text, MAX_STEPS, "the most time steps of a run")
-
-
-def _workers(text: str) -> int:
-    return _whole(text, MAX_WORKERS, "more processes than make sense")
 
 
 def _utc_time(text: str) -> np.datetime64:
@@ -335,6 +328,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate_arguments(sim)
     sim.set_defaults(func=_simulate)
     _add_fetch_command(sub)
+    _add_screen_command(sub)
     return parser
 
 
@@ -372,11 +366,6 @@ def _add_simulate_arguments(sim) -> None:
         help="time steps per vectorised block of the torque computation (default "
              "cbers_srp.srp.DEFAULT_CHUNK_SIZE = 16384); bounds the working memory, does not "
              "change the numbers")
-    sim.add_argument(
-        "--workers", metavar="N", type=_workers, default=None,
-        help="processes that share the run's time steps (default: the cores this process may "
-             "use; a short run stays in one); the numbers are the same whatever N, and "
-             "Ctrl-C stops them all")
     sim.add_argument(
         "--no-figures", action="store_true",
         help="write the three CSV files only, no PNG figures (faster)")
@@ -546,8 +535,9 @@ def _choose(tles, args, shown):
                        f"NAME or NORAD number: {_few(held, 45)}") from None
 
 
-def _skip_warning(tles, notes, tle) -> str:
-    """The one warning line for the sets skipped (and the notes of the source)."""
+def _skip_warning(tles, notes, tle, then: str | None = None) -> str:
+    """The one warning line for the sets skipped (and the notes of the source); ``then``:
+    what goes on (default: the run with ``tle``)."""
     parts = list(notes)
     if tles.errors:
         first = tles.errors[0]
@@ -555,8 +545,9 @@ def _skip_warning(tles, notes, tle) -> str:
         where = ", ".join(first._where()[1:])
         parts.append(f"skipped {len(tles.errors)} of {len(tles) + len(tles.errors)} {unit} "
                      f"that cannot be read (the first: {where}: {first.reason})")
-    name = tle.name.strip() or "(no name)"
-    return f"{PROG}: warning: {'; '.join(parts)}; the run goes on with {name} [{tle.norad_id}]\n"
+    if then is None:
+        then = f"the run goes on with {tle.name.strip() or '(no name)'} [{tle.norad_id}]"
+    return f"{PROG}: warning: {'; '.join(parts)}; {then}\n"
 
 
 def _load_norad(args):
@@ -813,7 +804,7 @@ def _compute(tle, t_s, args, progress):
                                  shadow="conical", shadow_in_torque=not args.no_shadow,
                                  chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE,
                                  keep=("r_km", "r_sun_km", "shadow", "body_frame"),
-                                 progress=progress.update, workers=args.workers)
+                                 progress=progress.update)
     return hist, kept["r_km"], kept["r_sun_km"], kept["shadow"], kept["body_frame"]
 
 
@@ -1224,6 +1215,104 @@ def _error_line(stderr, message) -> int:
     return 2
 
 
+# --------------------------------------------------------------------------- screen
+
+MAX_JOBS = 256
+"""Most --jobs of ``screen`` (each is a process; more than the cores only share them)."""
+
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")  # a spreadsheet reads these as a formula
+
+
+def _jobs(text: str) -> int:
+    return _whole(text, MAX_JOBS, "more processes than make sense")
+
+
+def _add_screen_command(sub) -> None:
+    s = sub.add_parser(
+        "screen", help="screen a catalogue: one CSV row per satellite (SRP torque peak, mean, "
+                       "impulse per orbit, sunlit fraction)",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=textwrap.fill(
+            "Propagate every element set of CATALOGUE (TLE or OMM) on one UTC time grid "
+            "(SGP4, 256 satellites at a time) and reduce each satellite's solar-radiation-"
+            "pressure torque (the CBERS-4A facet model, conical shadow) to one CSV row: "
+            "norad_id, name, period_min, peak_torque_Nm, mean_torque_Nm (|N| over the grid), "
+            "impulse_per_orbit_Nms (the inertial angular impulse over the span per orbital "
+            "period), sunlit_fraction, and a note where SGP4 fails for that satellite. "
+            "Element sets that cannot be read are skipped with one warning line. The rows "
+            "are the same bit for bit whatever --jobs.", 79),
+        epilog=f"example:\n  {PROG} screen active.tle --days 1 --step 60 -o screen.csv")
+    s.add_argument("catalogue", metavar="CATALOGUE",
+                   help="a TLE or OMM file of one or many satellites ('-' for standard input)")
+    s.add_argument("--days", metavar="D", type=_positive_days, default=1.0,
+                   help="the span of the grid in days (default 1)")
+    s.add_argument("--step", metavar="SECONDS", type=_positive_seconds, default=60.0,
+                   help="the grid's step (default 60)")
+    s.add_argument("--start", metavar="UTC", type=_utc_time, default=None,
+                   help="the grid's first time, ISO 8601 (default: the newest epoch of the "
+                        "catalogue)")
+    s.add_argument("--jobs", metavar="N", type=_jobs, default=None,
+                   help="processes that share the satellites (default: the cores this "
+                        "process may use)")
+    s.add_argument("-o", "--output", metavar="FILE", type=pathlib.Path, default=None,
+                   help="write the CSV to FILE (replaced whole when complete); default: "
+                        "standard output")
+    s.set_defaults(func=_screen)
+
+
+def _csv_text(x: str) -> str:
+    """A text cell a spreadsheet shows as text (OWASP's advice on CSV injection)."""
+    return "'" + x if x.startswith(_FORMULA_START) else x
+
+
+def _screen(args, stdout, stderr) -> int:
+    from .catalogue import read_skipping
+    from .screen import screen
+
+    _need_stdout(stdout, "the table" if args.output is None else "the summary line")
+    shown = "- (standard input)" if args.catalogue == "-" else _display(args.catalogue, 40)
+    try:
+        tles, notes = read_skipping(args.catalogue)
+    except TleError as exc:
+        raise CliError(_source_problem(shown, exc).args[0].replace("--tle ", "", 1)) from None
+    if tles.errors or notes:
+        stderr.write(_skip_warning(tles, notes, None, f"screening the {len(tles)} others"))
+        stderr.flush()
+    from concurrent.futures.process import BrokenProcessPool
+
+    from .screen import PoolStoppedError
+
+    try:
+        with warnings.catch_warnings():
+            # Each set's distance from its epoch is the grid's choice: not one line each.
+            warnings.simplefilter("ignore", PropagationRangeWarning)
+            table = screen(list(tles), args.days, args.step, start=args.start, jobs=args.jobs)
+    except ValueError as exc:  # the span, checked against the step (screen_times)
+        msg = str(exc)
+        raise CliError("--" + msg if msg.startswith(("days:", "start:")) else msg) from None
+    except BrokenProcessPool:
+        raise CliError("a process of the pool ended before its satellites were screened "
+                       "(killed, or out of memory); nothing written; run again, or with "
+                       "--jobs 1") from None
+    except PoolStoppedError as exc:
+        raise CliError(f"{exc}; nothing written") from None
+    for c in ("name", "note"):
+        table[c] = [_csv_text(_printable(x)) for x in table[c]]
+    text = table.to_csv(index=False, lineterminator="\n")
+    if args.output is None:
+        _write_stdout(stdout, text, "the table", "send stdout to a file, or use -o FILE")
+        return 0
+    try:
+        replace_file(args.output, text.encode("utf-8"))
+    except OSError as exc:
+        raise CliError(f"-o {_display(args.output)}: cannot write the file "
+                       f"({exc.strerror or exc})") from None
+    _write_stdout(stdout, f"{PROG} screen: wrote {args.output}: {len(table)} satellites, "
+                  f"{int(table['note'].eq('').sum())} screened\n", "the summary line",
+                  f"{_display(args.output)} is written")
+    return 0
+
+
 def main(argv=None, stdout=None, stderr=None) -> int:
     """Run ``cbers-srp`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status:
     0 done, 2 a mistake in the input or the environment (one line on stderr), 130/143/129
@@ -1254,10 +1343,13 @@ def main(argv=None, stdout=None, stderr=None) -> int:
     except KeyboardInterrupt as exc:
         signum = exc.signum if isinstance(exc, _Terminated) else signal.SIGINT
         why, status = _STOPS.get(signum, ("interrupted", 130))
-        out = _display(getattr(args, "out", ""))
+        target = getattr(args, "out", None) or getattr(args, "output", None)  # simulate, screen
+        out = _display(target or "")
         _end_progress_line(stderr)
         if getattr(args, "committed", False):  # the signal came during the commit: it waited
             stderr.write(f"{PROG}: {why} after the results were complete; they are in {out}\n")
+        elif target is None:
+            stderr.write(f"{PROG}: {why}; nothing was written\n")
         else:
             stderr.write(f"{PROG}: {why}; no partial file left in {out} "
                          "(the run's temporary files are removed)\n")
