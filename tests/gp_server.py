@@ -8,6 +8,8 @@ so that one server plays every case:
 * ``/ok/...`` normal; ``/status/503/...`` that HTTP status; ``/empty/...`` an empty 200;
   ``/html/...`` a 200 web page; ``/several/...`` a 200 holding the records of 512345 and of
   44883 (whatever is asked); ``/deep/...`` a 200 of JSON lists nested 200,000 deep;
+  ``/hostile/<n>/...`` 44883's record named :data:`HOSTILE_NAMES` [n] (markup and a formula;
+  an ANSI escape and a bell);
 * ``/redirect/...`` a 302 to the same query on another host name (``localhost``);
   ``/loop/...`` a 302 to itself;
 * ``/raw/<kind>/...`` the bytes of :data:`RAW` [kind] as the whole reply, then the connection
@@ -69,6 +71,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             return self._send(200, b"<html><body>maintenance</body></html>\n", "text/html")
         if mode == "several":
             return self._send(200, several(), "application/json")
+        if mode == "hostile":
+            return self._send(200, hostile(int(rest[0])), "application/json")
         if mode == "deep":  # JSON nested deeper than Python's stack
             return self._send(200, b"[" * 200_000 + b"]" * 200_000, "application/json")
         answer = DATA / f"CATNR-{catnr}.json"
@@ -119,6 +123,17 @@ class _Handler(http.server.BaseHTTPRequestHandler):
 _MISBEHAVIOURS = {"redirect": _Handler._redirect, "loop": _Handler._redirect,
                   "raw": _Handler._raw, "reset": _Handler._reset, "close": _Handler._close,
                   "silent": _Handler._silent, "drip": _Handler._drip}
+
+
+HOSTILE_NAMES = ('=HYPERLINK("x")<script>alert(1)</script> $\\frac{1}{$',
+                 "CBERS 4A\x1b[2J\x07")
+"""OBJECT_NAMEs: markup, a formula and mathtext; one that clears a terminal and rings its bell."""
+
+
+def hostile(n: int) -> bytes:
+    """44883's answer with OBJECT_NAME :data:`HOSTILE_NAMES` [n]."""
+    (record,) = json.loads((DATA / "CATNR-44883.json").read_text())
+    return json.dumps([{**record, "OBJECT_NAME": HOSTILE_NAMES[n]}]).encode()
 
 
 def several() -> bytes:

@@ -21,7 +21,7 @@ from cbers_srp.celestrak import CACHE_MAX_AGE_S, FetchError, fetch_gp, gp_url
 from cbers_srp.tle import REAL_TLE_PATHS, read_tles
 
 from clirun import run  # the CLI in this process, and what it wrote
-from gp_server import DATA, GpServer
+from gp_server import DATA, HOSTILE_NAMES, GpServer
 
 UTC = dt.UTC
 
@@ -454,6 +454,24 @@ def test_fetch_writes_the_one_object_asked_for(server, capsys, monkeypatch, tmp_
     rc, out, err = run(["simulate", "--tle", f, "--no-figures", "--step", "60",
                         "--out", tmp_path / "o"], capsys)
     assert rc == 0, err
+
+
+def test_fetch_shows_a_hostile_name_as_data(server, capsys, monkeypatch, tmp_path):
+    """Names are data (issue 23): a name of markup, a formula and mathtext is written and
+    shown as it came; a name with a terminal escape and a bell is refused in one line that
+    shows them as escapes, and nothing is written."""
+    monkeypatch.setenv("CBERS_SRP_GP_URL", server.url("hostile/0"))
+    f = tmp_path / "hostile.json"
+    rc, out, err = run(["fetch", "44883", "-o", f], capsys)
+    assert rc == 0 and err == "" and f"wrote {f}: {HOSTILE_NAMES[0]} (NORAD 44883)" in out
+    (record,) = json.loads(f.read_text())
+    assert record["OBJECT_NAME"] == HOSTILE_NAMES[0]
+    monkeypatch.setenv("CBERS_SRP_GP_URL", server.url("hostile/1"))
+    g = tmp_path / "controls.json"
+    rc, out, err = run(["fetch", "44883", "-o", g], capsys)
+    assert rc == 2 and out == "" and not g.exists()
+    assert err.count("\n") == 1 and "\x1b" not in err and "\x07" not in err
+    assert "\\x1b[2J\\x07" in err
 
 
 def test_object_json_takes_the_latest_record_of_the_object():

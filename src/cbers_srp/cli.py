@@ -682,7 +682,7 @@ def _fetch(args, stdout, stderr) -> int:
         replace_file(out, text.encode("utf-8"))
     except OSError as exc:
         raise CliError(f"-o {_display(out)}: cannot write the file ({exc.strerror or exc})") from None
-    _write_stdout(stdout, f"{PROG} fetch: wrote {_display(out, 1000)}: {tle.name or '(no name)'} "
+    _write_stdout(stdout, f"{PROG} fetch: wrote {_display(out, 1000)}: {terminal_text(tle.name or '(no name)')} "
                   f"(NORAD {tle.norad_id}), epoch {tle.epoch:%Y-%m-%d %H:%M:%S} UTC, from "
                   f"{got.describe()}\n", "the summary line", f"{_display(out)} is written")
     return 0
