@@ -81,3 +81,11 @@ fuzz: $(STAMP)
 
 clean:
 	rm -rf book/_build
+
+# The sweep (issue 22 point 5, tests/sweep.py): every chapter notebook for each of its 43
+# satellites (every orbit class of the book, several of each), fast, two at a time, with every
+# claim check and the page checks on the outputs; then a full book of a geostationary
+# satellite and one of a highly eccentric orbit, by Sphinx.  It lists every failure.
+.PHONY: sweep
+sweep: $(STAMP)
+	$(BIN)/python tests/sweep.py

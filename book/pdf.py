@@ -22,7 +22,9 @@ Nothing is downloaded: MathJax and the theme come from the build, the fonts from
 (``fonts-dejavu-core``).  ``CBERS_SRP_BOOK_OUT`` moves ``_build`` as for ``make book``.
 The PDF is written under a temporary name and renamed when complete; a new HTML book
 (``make book`` with other inputs) replaces ``_build`` whole, so no PDF of other inputs
-outlives it.
+outlives it.  Like ``make book``, ``make pdf`` holds the build folder's lock (a second build
+at once refuses with one line naming the holder's pid), builds the single page in a staging
+folder of its own, and ends every process it started on SIGINT, SIGTERM or SIGHUP.
 """
 
 from __future__ import annotations
@@ -58,24 +60,31 @@ def pdf_path() -> Path:
 
 
 def build_single_page(built_for: str) -> Path:
-    """Run Jupyter Book's singlehtml builder; the page to print, or SystemExit on failure."""
+    """Run Jupyter Book's singlehtml builder in a staging folder of its own
+    (``build.new_staging``), then put its ``singlehtml`` in ``_build``; the page to print,
+    or SystemExit on failure (``_build`` is then as it was)."""
     print(f"Building the printed edition for {built_for}", flush=True)
-    code = build.jupyter_book(out_dir(), builder="singlehtml")
-    if code != 0:
-        raise SystemExit(code)
-    import yaml
+    stage = build.new_staging(out_dir())
+    try:
+        code = build.jupyter_book(stage, builder="singlehtml")
+        if code != 0:
+            raise SystemExit(code)
+        import yaml
 
-    root = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())["root"]
-    single = out_dir() / "_build" / "singlehtml"
-    written = single / f"{root}.html"
-    if not written.is_file():
-        print(f"make pdf: the singlehtml build wrote no {written}", file=sys.stderr)
-        raise SystemExit(1)
-    # Sphinx writes the root page in its own folder (book/) but with links relative to the
-    # build's top (_static/, _images/): it is read from there.
-    page = single / PRINT_PAGE
-    page.write_bytes(written.read_bytes())
-    return page
+        root = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())["root"]
+        single = stage / "_build" / "singlehtml"
+        written = single / f"{root}.html"
+        if not written.is_file():
+            print(f"make pdf: the singlehtml build wrote no {written.relative_to(stage)}",
+                  file=sys.stderr)
+            raise SystemExit(1)
+        # Sphinx writes the root page in its own folder (book/) but with links relative to
+        # the build's top (_static/, _images/): it is read from there.
+        (single / PRINT_PAGE).write_bytes(written.read_bytes())
+        build.put_in_place(single, out_dir() / "_build" / "singlehtml")
+    finally:
+        build.drop_staging(stage)
+    return print_page()
 
 
 def print_page() -> Path:
@@ -137,11 +146,22 @@ def print_to_pdf(page: Path, pdf: Path) -> dict:
 
 
 def main() -> int:
-    code = build.main()          # the HTML book for these inputs, current and checked
+    out = out_dir()
+    try:
+        with build.stopped_by_signals("make pdf"), build.build_lock(out, "make pdf"):
+            return make_pdf(out)
+    except build.BuildBusy as exc:
+        print(exc, file=sys.stderr)
+        return build.EXIT_BUSY
+
+
+def make_pdf(out: Path) -> int:
+    """The PDF of the book for the current inputs; the caller holds the folder's lock."""
+    code = build.build_book(out)    # the HTML book for these inputs, current and checked
     if code != 0:
         print("\nmake pdf: no printed edition without a book that builds (above).", file=sys.stderr)
         return code
-    book = build.read_stamp(out_dir() / "_build" / "html") or {}
+    book = build.read_stamp(out / "_build" / "html") or {}
     printed = build.read_stamp(pdf_path().parent)
     if printed and printed.get("digest") == book.get("digest") and pdf_path().is_file() \
             and print_page().is_file() and not build.forced():

@@ -23,7 +23,6 @@ import preexecute  # noqa: E402
 from test_rerun import _build  # noqa: E402  (book/build.py as make book runs it)
 
 from cbers_srp.tle import REAL_TLE_PATHS  # noqa: E402
-from cbers_srp.workers import usable_cores  # noqa: E402
 
 TOC = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
 CONFIG = yaml.safe_load((ROOT / "book" / "_config.yml").read_text())
@@ -60,7 +59,9 @@ def test_a_good_notebook_is_cached_under_myst_nbs_hash_and_a_failing_one_is_not(
                                     env=dict(os.environ), myst_extensions=EXTENSIONS, timeout=120)
     assert seconds[bad] is None and seconds[dead] is None and seconds[good] > 0
     out = capsys.readouterr().out
-    assert "bad.ipynb: failed before Sphinx (CellExecutionError); Sphinx executes it again" in out
+    # the cell's error named, for the build's log
+    assert ("bad.ipynb: failed before Sphinx (CellExecutionError; ZeroDivisionError: division by "
+            "zero); Sphinx executes it again") in out
     assert "dead.ipynb: failed before Sphinx (DeadKernelError); Sphinx executes it again" in out
     assert "good.ipynb: Executed notebook in" in out
     cache = get_cache(str(cache_dir))
@@ -76,7 +77,7 @@ def test_a_good_notebook_is_cached_under_myst_nbs_hash_and_a_failing_one_is_not(
     assert cache.list_project_records() == []       # Sphinx's own executions would add these
 
 
-@pytest.mark.skipif(usable_cores() < 2 or not hasattr(os, "sched_setaffinity"),
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 2,
                     reason="needs two usable cores and os.sched_setaffinity")
 def test_the_pages_are_those_of_sphinxs_own_execution_bit_for_bit(tmp_path):
     n_pages = len(preexecute.notebook_pages(ROOT, TOC))
@@ -111,7 +112,7 @@ def test_a_pre_execution_that_cannot_run_leaves_the_notebooks_to_sphinx(tmp_path
         raise OSError("no processes here")
 
     monkeypatch.setattr(build.preexecute, "preexecute", cannot)
-    monkeypatch.setattr("cbers_srp.workers.usable_cores", lambda: 2)   # as on two cores
+    monkeypatch.setattr(build, "usable_cores", lambda: 2)   # as on two cores
     with build._preexecuted(tmp_path, {}) as cache:
         assert cache is None
     assert "could not be executed before Sphinx (OSError: no processes here)" in capsys.readouterr().out

@@ -41,7 +41,10 @@ def test_another_satellite_gets_the_warning(monkeypatch):
     assert t.norad_id == 40336 and not bookconfig.is_cbers4a(t)
     line = bookconfig.built_for(t)
     assert line.startswith(f"Built for {t.name.strip()} (NORAD 40336)")
-    assert "**These elements are not CBERS-4A's.**" in line and str(REAL_TLE_PATHS["cbers4"]) in line
+    assert "**These elements are not CBERS-4A's.**" in line
+    # the file by its name: a page names no folder of the builder's disk (issue 22 point 7)
+    assert f"the TLE file {REAL_TLE_PATHS['cbers4'].name}." in line
+    assert str(REAL_TLE_PATHS["cbers4"].parent) not in line
 
 
 def test_sat_picks_one_of_several(monkeypatch):

@@ -18,7 +18,12 @@ Each content page must show
   image;
 - no number in the prose that comes from neither the computation (a ``glue``, a cell's
   output) nor a marked quotation of the report (the ``{report}`` role): see
-  :func:`stray_numbers`, which the tests also run on the chapters' Markdown sources.
+  :func:`stray_numbers`, which the tests also run on the chapters' Markdown sources;
+- nothing of the builder's machine (:func:`check_machine`): no absolute path of its disk
+  (the project, the home folder, the temporary folder, Python's installation, the build's
+  own folder, or any ``/home/...``, ``/Users/...``, ``/root/...``, ``/tmp/...``) anywhere in
+  the page's HTML, and no Python warning text (``UserWarning: ...``, a ``Warning:`` line,
+  ``warnings.warn``) in its prose or its cells' outputs.
 
 And the build ships no source maps (``*.map``, ``sourceMappingURL``).
 
@@ -31,7 +36,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-__all__ = ["check_book", "check_page", "content_pages", "stray_numbers", "markdown_prose", "SKIP_PAGES"]
+__all__ = ["check_book", "check_page", "content_pages", "stray_numbers", "markdown_prose", "SKIP_PAGES",
+           "check_machine", "machine_paths", "machine_text"]
 
 SKIP_PAGES = {"genindex.html", "search.html"}
 # Pages of data, not prose: the bibliography lists volumes, pages and years.
@@ -336,11 +342,88 @@ def check_book(html: Path) -> list[str]:
     if not (html / "index.html").is_file():
         return [f"{html}: no index.html (no book)"]
     problems = []
+    paths = machine_paths(html)
     for p in content_pages(html):
         problems += check_page(p, str(p.relative_to(html)))
+        problems += check_machine(p, str(p.relative_to(html)), paths)
     for p in sorted((html / "_static").rglob("*")):
         if p.suffix == ".map":
             problems.append(f"a source map is shipped: {p.relative_to(html)}")
         elif p.suffix in (".js", ".css") and b"sourceMappingURL" in p.read_bytes():
             problems.append(f"{p.relative_to(html)} points at a source map")
+    return problems
+
+
+# --------------------------------------------------------------------------- the builder's machine
+
+# Folders that name a user or a machine's scratch space, whoever builds (a path that starts
+# after a word character or a dot is part of a URL or a relative path, not a path of a disk).
+_PATH_START = r"(?<![\w.~-])"
+GENERIC_PATHS = re.compile(_PATH_START + r"(?:/home/|/Users/|/root/|/tmp/|/var/tmp/|/var/folders/"
+                           r"|/private/var/|/private/tmp/)|\b[A-Za-z]:\\(?:Users|Documents and Settings)\\")
+# A Python warning as warnings.showwarning prints it ("x.py:12: UserWarning: text"), a line
+# that a stderr stream opens with "Warning:", or the call itself.
+WARNING_TEXT = re.compile(r"\b(?:[A-Z][a-z]+)+Warning: |^\s*Warning: |\bwarnings\.warn\(", re.M)
+
+
+def machine_paths(html: Path | None = None) -> list[str]:
+    """The absolute paths of the builder's disk that no page may show: the project (this
+    file's repository), the working folder, the home folder, the temporary folder,
+    Python's installation, and the built book's folder ``html`` with its parents (but
+    ``/`` and one-level folders such as ``/usr``), longest first."""
+    import os
+    import sys
+    import tempfile
+
+    found = {Path(__file__).resolve().parents[2], Path.cwd(), Path.home(),
+             Path(tempfile.gettempdir()), Path(sys.prefix), Path(sys.base_prefix),
+             Path(sys.exec_prefix)}
+    if html is not None:
+        h = Path(html).resolve()
+        found.update([h, *h.parents])
+    shown = set()
+    for p in found:
+        for q in (p, p.resolve()):
+            if len(q.parts) > 2:                # not "/" nor "/usr"
+                shown.add(str(q).rstrip(os.sep))
+    return sorted(shown, key=len, reverse=True)
+
+
+def machine_text(text: str, paths=(), *, warnings: bool = True) -> list[str]:
+    """What ``text`` shows of the builder's machine: absolute paths (``paths``, from
+    :func:`machine_paths`, and :data:`GENERIC_PATHS`) and, with ``warnings``, Python warning
+    text (:data:`WARNING_TEXT`); each problem with its context."""
+    found = []
+
+    def ctx(m) -> str:
+        return re.sub(r"\s+", " ", text[max(0, m.start() - 50):m.end() + 50])
+
+    for path in paths:
+        m = re.search(_PATH_START + re.escape(path) + r"(?![\w.-])", text)
+        if m:
+            found.append(f"an absolute path of the builder's disk ({path}): ...{ctx(m)}...")
+    if not found:
+        m = GENERIC_PATHS.search(text)
+        if m:
+            found.append(f"an absolute path of a user's or a scratch folder: ...{ctx(m)}...")
+    m = WARNING_TEXT.search(text) if warnings else None
+    if m:
+        found.append(f"a Python warning: ...{ctx(m)}...")
+    return found
+
+
+def check_machine(path: Path, rel: str, paths=None) -> list[str]:
+    """The page ``path`` names no machine: no absolute path of the builder's disk anywhere in
+    its HTML (text, links, image sources), and no Python warning in what it shows (its
+    prose and its cells' outputs, not the code a reader runs)."""
+    from bs4 import BeautifulSoup
+
+    raw = path.read_text(encoding="utf-8")
+    paths = machine_paths(path.parent) if paths is None else paths
+    problems = [f"{rel}: {p}" for p in machine_text(raw, paths, warnings=False)]
+    article = BeautifulSoup(raw, "html.parser")
+    article = article.select_one("article.bd-article") or article.select_one("article") or article
+    shown = _without(article, (".cell_input", "script", "style"))
+    problems += [f"{rel}: {p}" for p in machine_text(shown.get_text("\n"), warnings=True)
+                 if p.startswith("a Python warning")]
     return problems

@@ -91,7 +91,11 @@ def _execute(path: Path, myst_extensions, timeout):
     except Exception as exc:  # a kernel that died or did not start: Sphinx tries it again
         return path, None, time.monotonic() - t0, type(exc).__name__
     if result.err is not None:
-        return path, None, result.time, type(result.err).__name__
+        err = result.err
+        # A cell's error as the kernel named it (its first line), for the build's log.
+        said = f"{getattr(err, 'ename', '')}: {getattr(err, 'evalue', '')}".strip(": ")
+        shown = type(err).__name__ + (f"; {said.splitlines()[0][:300]}" if said else "")
+        return path, None, result.time, shown
     return path, nb, result.time, None
 
 

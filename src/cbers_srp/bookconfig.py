@@ -115,7 +115,7 @@ def _origin(t: _tle.Tle) -> str:
         return "the TLE rebuilt from the report's Table 6.1 (the report's own TLE is lost)"
     fmt = t.source_format or "TLE"
     kind = "TLE" if fmt == "TLE" else f"OMM ({fmt.split()[-1]})"
-    return f"the {kind} file {src}"
+    return f"the {kind} file {src.name}"      # its name: a page names no folder of the builder's disk
 
 
 def describe(t: _tle.Tle) -> str:
