@@ -22,6 +22,7 @@ any.  ``python tests/sweep.py [--sat NORAD ...] [--chapter 02-orbit ...] [--no-b
 from __future__ import annotations
 
 import argparse
+import contextlib
 import multiprocessing
 import os
 import re
@@ -32,7 +33,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-__all__ = ["SATELLITES", "CLASSES", "BOOKS", "CATALOGUE", "chapters", "output_problems",
+__all__ = ["SATELLITES", "CLASSES", "BOOKS", "CATALOGUE", "by_class", "chapters", "output_problems",
            "run_chapter", "sweep", "build_books", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -99,6 +100,13 @@ SATELLITES: dict[int, tuple[str, str]] = {
 BOOKS = (28358, 41032)
 WORKERS = 2
 CELL_TIMEOUT_S = 600
+
+
+def by_class() -> list[int]:
+    """The satellites, one of each class in turn (the first of every class, then the second
+    of every class...): a sweep cut short has seen every class."""
+    classes = [[n for n, (_, k) in SATELLITES.items() if k == klass] for klass in CLASSES]
+    return [c[i] for i in range(max(map(len, classes))) for c in classes if i < len(c)]
 
 
 def chapters() -> list[Path]:
@@ -183,19 +191,31 @@ def run_chapter(norad: int, chapter: Path, tle: Path = CATALOGUE) -> tuple[list[
     import nbformat
     from nbclient import NotebookClient
 
-    # The kernel inherits this process's environment (a worker of the pool: its own).
+    t0 = time.monotonic()
+    nb = nbformat.read(chapter, as_version=4)
+    try:
+        with _kernel_environment(tle, norad):
+            NotebookClient(nb, timeout=CELL_TIMEOUT_S, kernel_name="python3",
+                           resources={"metadata": {"path": str(chapter.parent)}}).execute()
+    except Exception as exc:        # a cell's error (a claim), a dead kernel, a timeout
+        return [_first_line(exc)], time.monotonic() - t0
+    return output_problems(nb), time.monotonic() - t0
+
+
+@contextlib.contextmanager
+def _kernel_environment(tle: Path, norad: int):
+    """For the block, the environment a kernel started in it inherits: the satellite, the
+    fast mode, matplotlib's inline backend (as in the book); restored afterwards."""
+    saved = dict(os.environ)
     os.environ.update(CBERS_SRP_TLE=str(Path(tle).resolve()), CBERS_SRP_SAT=str(norad),
                       CBERS_SRP_FAST="1", PYDEVD_DISABLE_FILE_VALIDATION="1")
     for key in ("CBERS_SRP_NORAD", "CBERS_SRP_GP_ANSWER", "MPLBACKEND"):
         os.environ.pop(key, None)
-    t0 = time.monotonic()
-    nb = nbformat.read(chapter, as_version=4)
     try:
-        NotebookClient(nb, timeout=CELL_TIMEOUT_S, kernel_name="python3",
-                       resources={"metadata": {"path": str(chapter.parent)}}).execute()
-    except Exception as exc:        # a cell's error (a claim), a dead kernel, a timeout
-        return [_first_line(exc)], time.monotonic() - t0
-    return output_problems(nb), time.monotonic() - t0
+        yield
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
 
 
 def _task(norad: int, chapter: Path, tle: Path):
@@ -228,7 +248,8 @@ def sweep(norads, notebooks, *, tle: Path = CATALOGUE, workers: int = WORKERS) -
             lines = [f"{_label(norad)}, {chapter.stem}: {p}" for p in problems]
             failures += lines
             print(f"[{i}/{len(tasks)}] {_label(norad)}, {chapter.stem}: "
-                  f"{'ok' if not problems else 'FAILED'} ({seconds:.1f} s)", flush=True)
+                  f"{'ok' if not problems else 'FAILED'} ({seconds:.1f} s)"
+                  + "".join(f"\n    {p}" for p in problems), flush=True)
     print(f"sweep: {len(tasks)} notebooks ({len(set(norads))} satellites x {len(notebooks)} "
           f"chapters) in {time.monotonic() - t0:.0f} s, {workers} at a time; "
           f"{len(failures)} failure(s)", flush=True)
@@ -268,7 +289,7 @@ def main(argv=None) -> int:
     parser.add_argument("--no-books", action="store_true", help="skip the two whole books")
     parser.add_argument("--workers", type=int, default=WORKERS)
     args = parser.parse_args(argv)
-    norads = args.sat or list(SATELLITES)
+    norads = args.sat or by_class()
     notebooks = ([ROOT / "notebooks" / f"{c}.ipynb" for c in args.chapter] if args.chapter
                  else chapters())
     import build   # book/build.py: a signal ends every process the sweep started

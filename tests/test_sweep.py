@@ -7,6 +7,7 @@ lists every failure, not only the first, and finds what the page checks forbid i
 from __future__ import annotations
 
 import math
+import os
 from collections import Counter
 from pathlib import Path
 
@@ -147,7 +148,9 @@ def test_the_sweep_finds_what_the_page_checks_forbid_in_outputs(tmp_path):
     )]
     path = tmp_path / "outputs.ipynb"
     nbformat.write(nb, path)
+    before = dict(os.environ)
     problems, _ = sweep.run_chapter(44883, path)
+    assert dict(os.environ) == before          # the kernel's settings are not left behind
     assert problems[0].startswith("code cell 1 (stdout output) shows 'nan'"), problems
     assert problems[1].startswith("code cell 2 (stdout output): an absolute path"), problems
     # the warning, and the path of the kernel's cell file that warnings print with it
@@ -170,3 +173,9 @@ def test_an_unknown_satellite_fails_in_one_line(argv, capsys):
     err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
     assert err[0] == "make sweep: 1 failure(s):"
     assert err[1].startswith("  99999999 NORAD 99999999 (?), 01-frames: ")
+
+
+def test_the_sweep_sees_every_class_first():
+    order = sweep.by_class()
+    assert sorted(order) == sorted(sweep.SATELLITES)
+    assert [sweep.SATELLITES[n][1] for n in order[:len(sweep.CLASSES)]] == list(sweep.CLASSES)
