@@ -26,6 +26,7 @@ import contextlib
 import multiprocessing
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -263,23 +264,34 @@ def build_books(norads=BOOKS, *, tle: Path = CATALOGUE) -> list[str]:
     (Sphinx, the page checks) into a temporary folder; every failure, one line each."""
     failures = []
     for norad in norads:
-        with tempfile.TemporaryDirectory(prefix="cbers-srp-sweep-book-") as out:
-            env = dict(os.environ, CBERS_SRP_TLE=str(Path(tle).resolve()), CBERS_SRP_SAT=str(norad),
-                       CBERS_SRP_FAST="", CBERS_SRP_BOOK_OUT=out)
-            for key in ("CBERS_SRP_NORAD", "CBERS_SRP_FORCE", "CBERS_SRP_GP_ANSWER"):
-                env.pop(key, None)
-            t0 = time.monotonic()
-            proc = subprocess.run([sys.executable, str(ROOT / "book" / "build.py")], cwd=ROOT,
-                                  env=env, capture_output=True, text=True)
-            print(f"book for {_label(norad)} (full): exit {proc.returncode} in "
-                  f"{time.monotonic() - t0:.0f} s", flush=True)
-            if proc.returncode != 0:
-                errors = [ln for ln in (proc.stdout + proc.stderr).splitlines()
-                          if re.search(r"Error|page check:|WARNING|failed", ln)]
-                print("\n".join((proc.stdout + proc.stderr).splitlines()[-60:]), flush=True)
-                failures += [f"{_label(norad)}, the book: {ln.strip()[:400]}"
-                             for ln in (errors[:20] or [f"exit {proc.returncode}"])]
+        out = tempfile.mkdtemp(prefix="cbers-srp-sweep-book-")
+        env = dict(os.environ, CBERS_SRP_TLE=str(Path(tle).resolve()), CBERS_SRP_SAT=str(norad),
+                   CBERS_SRP_FAST="", CBERS_SRP_BOOK_OUT=out)
+        for key in ("CBERS_SRP_NORAD", "CBERS_SRP_FORCE", "CBERS_SRP_GP_ANSWER"):
+            env.pop(key, None)
+        t0 = time.monotonic()
+        proc = subprocess.run([sys.executable, str(ROOT / "book" / "build.py")], cwd=ROOT,
+                              env=env, capture_output=True, text=True)
+        print(f"book for {_label(norad)} (full): exit {proc.returncode} in "
+              f"{time.monotonic() - t0:.0f} s", flush=True)
+        if proc.returncode == 0:
+            shutil.rmtree(out, ignore_errors=True)
+            continue
+        # kept: the failed pages and the log that the build's last line names
+        print("\n".join((proc.stdout + proc.stderr).splitlines()[-60:]), flush=True)
+        failures += [f"{_label(norad)}, the book: {ln[:400]}" for ln in
+                     (_book_errors(proc.stdout + proc.stderr) or [f"exit {proc.returncode}"])]
     return failures
+
+
+def _book_errors(output: str) -> list[str]:
+    """The lines of a failed build's output that say what failed, once each: a notebook
+    that failed (its cell's error, from book/_ext/preexecute.py), an error's own line, a
+    page check, and the build's last word."""
+    lines = [re.sub(r"\x1b\[[0-9;]*m", "", ln).strip() for ln in output.splitlines()]
+    said = [ln for ln in lines if "failed before Sphinx" in ln or ln.startswith(("page check:", "make book:"))
+            or re.match(r"[A-Z]\w*(Error|Exception): ", ln)]
+    return list(dict.fromkeys(said))[:20]
 
 
 def main(argv=None) -> int:
