@@ -179,3 +179,20 @@ def test_the_sweep_sees_every_class_first():
     order = sweep.by_class()
     assert sorted(order) == sorted(sweep.SATELLITES)
     assert [sweep.SATELLITES[n][1] for n in order[:len(sweep.CLASSES)]] == list(sweep.CLASSES)
+
+
+def test_a_failed_book_is_named_by_its_errors():
+    output = ("reading sources...\n"
+              "notebooks/02-orbit.ipynb: failed before Sphinx (CellExecutionError; ClaimError: "
+              "the book says 'x', which is false for this TLE); Sphinx executes it again\n"
+              "\x1b[31mClaimError\x1b[39m                 Traceback (most recent call last)\n"
+              "\x1b[31mClaimError\x1b[39m: the book says 'x', which is false for this TLE\n"
+              "\x1b[31mClaimError\x1b[39m: the book says 'x', which is false for this TLE\n"
+              "page check: notebooks/04-simulation.html: a Python warning: ...\n"
+              "make book: the build failed (jupyter-book exited with status 1).\n")
+    assert sweep._book_errors(output) == [
+        "notebooks/02-orbit.ipynb: failed before Sphinx (CellExecutionError; ClaimError: the book "
+        "says 'x', which is false for this TLE); Sphinx executes it again",
+        "ClaimError: the book says 'x', which is false for this TLE",
+        "page check: notebooks/04-simulation.html: a Python warning: ...",
+        "make book: the build failed (jupyter-book exited with status 1)."]
