@@ -573,7 +573,9 @@ def momentum_budget(t_s, torques: Mapping, body_frame, boundaries_s,
       |impulse| of one whole orbit (:func:`secular_cyclic`);
     * ``secular_rate_Nm``: |mean rate| over the whole orbits, N m, and
       ``build_up_per_day_Nms``, the same per day;
-    * ``cyclic_peak_Nms``: the largest |cyclic part| over the span;
+    * ``cyclic_peak_Nms``: the largest |cyclic part| over the whole orbits (the samples
+      between the first and the last boundary; beyond them the secular line is only
+      extrapolated, and H minus it grows with the distance);
     * ``peak_<window>_Nms`` for each window of ``windows_s`` (``{name: seconds}``, default
       ``{"orbit": the mean orbit duration, "day": 86400}``) and ``peak_span_Nms``: the
       largest |h| from the start over that window (:func:`peak_norm_Nms`); NaN where the
@@ -592,6 +594,9 @@ def momentum_budget(t_s, torques: Mapping, body_frame, boundaries_s,
         windows_s = {"orbit": float(np.mean(np.diff(b))), "day": DAY_S}
     windows = {str(k): _positive(v, f"windows_s[{k!r}]", "s") for k, v in windows_s.items()}
     span = t[-1] - t[0] + (t[-1] - t[-2])
+    inside = (t >= b[0]) & (t <= b[-1])
+    if not inside.any():
+        inside = np.abs(t - b[0]) == np.abs(t - b[0]).min()
     rows = {}
     for key, tq in torques.items():
         n_i = body_to_inertial(a, epoch_vectors(tq, f"torques[{key!r}]", t.size, "N m"))
@@ -600,7 +605,8 @@ def momentum_budget(t_s, torques: Mapping, body_frame, boundaries_s,
         per = vector_norms(sc.per_orbit_Nms)
         rate = float(np.sqrt(sc.rate_Nm @ sc.rate_Nm))
         m = vector_norms(h_i)  # |h| = |H| with h_0 = 0
-        cyc = float(vector_norms(sc.cyclic_Nms).max())
+        # Inside the whole orbits only: outside them the secular line is extrapolated.
+        cyc = float(vector_norms(sc.cyclic_Nms[inside]).max())
         row = {"orbits": per.size, "impulse_per_orbit_Nms": float(per.mean()),
                "impulse_per_orbit_max_Nms": float(per.max()), "secular_rate_Nm": rate,
                "build_up_per_day_Nms": rate * DAY_S, "cyclic_peak_Nms": cyc}

@@ -28,12 +28,12 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from ._validate import finite_float
+from ._validate import finite_array, finite_float
 
 __all__ = [
     "MINUS", "ClaimError", "num", "fixed", "sci", "qty", "pct", "duration", "hms", "utc",
     "date", "number_word", "count", "times", "join", "factor", "orders_of_magnitude",
-    "claim", "glue", "check_text", "satellite", "sgp4_stop",
+    "claim", "glue", "check_text", "satellite", "sgp4_stop", "noise_free",
 ]
 
 MINUS = "\u2212"
@@ -342,3 +342,21 @@ def sgp4_stop(limit, after_epoch: bool = False) -> str:
     after = f", {duration(f['days'] * 86400.0)} after the epoch" if after_epoch else ""
     return (f", ending {before} before SGP4 stops on {date(f['t_utc'])}{after} "
             f"(error {f['code']}: {f['reason']})")
+
+
+def noise_free(x, scale, rel: float = 1e-9):
+    """``x`` with every value whose size is below ``rel`` times ``scale`` set to 0.0: a
+    value of a computed quantity under its numerical noise (a sum of terms of size
+    ``scale`` that cancel to rounding: the facet model's y torque, -8e-24 N m against
+    1e-5 N m) is shown as zero, not as data.  ``scale`` (> 0, the quantity's own size, in
+    the unit of ``x``) and ``x`` (a number or an array) must be finite; returns a float or
+    a float array of the shape of ``x``."""
+    s = _finite(scale, "scale")
+    if s <= 0.0:
+        raise ValueError(f"scale: expected a positive size, got {s!r}")
+    r = _finite(rel, "rel")
+    if not 0.0 < r < 1.0:
+        raise ValueError(f"rel: expected a fraction in (0, 1), got {r!r}")
+    a = finite_array(x, "x")
+    out = np.where(np.abs(a) < r * s, 0.0, a)
+    return float(out) if out.ndim == 0 else out

@@ -34,6 +34,7 @@ __all__ = [
     "beta_angle_rad",
     "eclipse_free_beta_rad",
     "orbit_numbers",
+    "orbit_u_deg",
     "per_orbit",
     "whole_days",
     "daily",
@@ -67,6 +68,23 @@ def eclipse_free_beta_rad(radius_km, earth_radius_km=EARTH_RADIUS_KM):
         raise ValueError(f"radius_km: must be above Earth's radius ({earth_radius_km} km), "
                          f"found {shown(r[r <= earth_radius_km].ravel()[0])}")
     return np.arcsin(earth_radius_km / r)
+
+
+def orbit_u_deg(history: pd.DataFrame) -> np.ndarray:
+    """The argument of latitude that counts the orbits of a :func:`torque_history` table,
+    deg in [0, 360): its ``arg_latitude_deg`` where that increases from sample to sample;
+    else, for a near-equatorial orbit, whose osculating node wanders with SGP4's short-period
+    terms (SES-1, i = 0.06 deg: u runs backwards between samples), the straight line fitted
+    to the unwrapped u in time, so that the orbits are equal turns from the epoch's u (the
+    node has no meaning there; the period stays the mean one)."""
+    u = np.unwrap(np.radians(history["arg_latitude_deg"].to_numpy()))
+    if u.size < 2 or np.all(np.diff(u) > 0.0):
+        return history["arg_latitude_deg"].to_numpy()
+    t = history["t_s"].to_numpy()
+    slope, intercept = np.polyfit(t - t[0], u, 1)
+    if slope <= 0.0:
+        raise ValueError("history: the argument of latitude does not advance over the span")
+    return np.degrees(np.mod(intercept + slope * (t - t[0]), 2.0 * np.pi))
 
 
 def orbit_numbers(arg_latitude_deg):
@@ -107,7 +125,7 @@ def per_orbit(history: pd.DataFrame, eclipses: pd.DataFrame | None = None,
     if np.any(dt <= 0):
         raise ValueError("history: times must increase")
     dt = np.append(dt, dt[-1])
-    k = orbit_numbers(history["arg_latitude_deg"].to_numpy())
+    k = orbit_numbers(orbit_u_deg(history))
     df = pd.DataFrame({"orbit": k, "dt": dt, "shadow": history["shadow"].to_numpy()})
     for tag, prefix in (("", "N"), ("fk_", "fk_N")):
         comps = [history[f"{prefix}{a}_Nm"].to_numpy() for a in "xyz"]
@@ -157,7 +175,7 @@ def _inertial_impulses(out: pd.DataFrame, history: pd.DataFrame, body_frame) -> 
     """Add ``impulse_Nms`` and ``fk_impulse_Nms`` (inertial, node to node) to the rows of
     :func:`per_orbit`: orbit k lies between the k-th and (k+1)-th node crossings."""
     t_s = history["t_s"].to_numpy()
-    nodes = node_crossings_s(t_s, np.radians(history["arg_latitude_deg"].to_numpy()))
+    nodes = node_crossings_s(t_s, np.radians(orbit_u_deg(history)))
     torques = torques_from_table(history, {"impulse_Nms": "", "fk_impulse_Nms": "fk_"})
     per = per_orbit_impulse(t_s, torques, body_frame, nodes)
     if len(per) != len(out):
