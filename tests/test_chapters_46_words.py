@@ -174,3 +174,16 @@ def test_dawn_dusk_orbit_counts_its_eclipse_seasons(monkeypatch):
     seasons = next(t for t in text.split("\n") if t.startswith("Over the span the beta angle"))
     assert any(w in seasons for w in ("eclipse season", "eclipsed every orbit"))
     assert "eclipse-free spell" not in seasons
+
+
+def test_ch04_lever_arm_and_circular_words_follow_the_numbers(ch04):
+    _, g = ch04
+    longer = number(g["arm_fk"]) > number(g["arm_model"])
+    assert ("a longer lever arm" in g["arm_needs"]) == longer == (g["arm_implied"] == "a longer lever arm")
+    assert load_tle().eccentricity < 0.01 and "not quite circular" in g["ex4_3_why"]
+
+
+def test_ch05_solution_4_compares_with_the_dipole_law():
+    g = glued(executed(NB / "05-environment.ipynb"))
+    off = abs(number(g["ex5_4_igrf"]) / number(g["ex5_4_dipole"]) - 1.0)
+    assert (g["ex5_4_compare"] == "close to the dipole's law") == (off < 0.02)
