@@ -115,7 +115,9 @@ def per_orbit(history: pd.DataFrame, eclipses: pd.DataFrame | None = None,
     nodes): what the wheels absorb each orbit.
     With ``eclipses`` (:func:`cbers_srp.shadow.eclipse_intervals`), ``umbra_s`` and
     ``shadow_s`` of the eclipse that begins in that orbit (0 when none, NaN when the span
-    ends before that eclipse does).
+    ends before that eclipse does); an orbit whose entries drift across its node gets two
+    eclipses and the next none, so a figure of each orbit's eclipse takes
+    :func:`cbers_srp.orbit_facts.eclipse_per_orbit` instead.
     The partial orbits before the first and after the last node are left out.
     """
     if len(history) < 3:
