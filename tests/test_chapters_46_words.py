@@ -99,6 +99,7 @@ def test_ch04_shadow_edge_is_the_whole_torque_only_where_it_is(ch04):
 def test_ch04_and_ch06_say_which_propagator_gives_the_first_orbit(ch04, ch06):
     _, g4 = ch04
     assert g4["first_sgp4_shadow"] == ch06["first_sgp4_shadow"]
+    assert g4["first_kepler_shadow"] == ch06["impulse_shadow"]     # ch06's table: the two-body orbit
     assert "over SGP4's first orbit" in ch06["shadow_words"]
     assert ch06["impulse_shadow"] in ch06["shadow_words"]          # the two-body orbit's, beside it
 
