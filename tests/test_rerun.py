@@ -182,7 +182,7 @@ def test_full_build_of_a_geostationary_satellite(tmp_path, chromium):
     sim = _text(html / "notebooks" / "04-simulation.html")
     assert "365 days at a" in sim
     # an inclined GEO orbit: eclipsed in seasons, not every orbit
-    assert re.search(r"orbits of \d+ are eclipsed, in (two|three|four) seasons", sim), \
+    assert re.search(r"orbits of \d+ are eclipsed, in (two|three|four) eclipse seasons", sim), \
         re.findall(r"Over the span the beta angle.{0,300}", sim)
 
 
