@@ -17,13 +17,12 @@ from nbclient import NotebookClient
 _ENV = {"CBERS_SRP_FAST": "1", "MPLBACKEND": "Agg"}
 
 
-@functools.cache
-def executed(path: Path) -> nbformat.NotebookNode:
-    """The notebook at ``path`` run top to bottom in a fresh kernel (fast mode); raises
-    nbclient's CellExecutionError, naming the cell, on any error."""
+def _run(path: Path, env: dict[str, str]) -> nbformat.NotebookNode:
+    """The notebook at ``path`` run top to bottom in a fresh kernel that starts with ``env``
+    added to this process's environment (which is restored afterwards)."""
     nb = nbformat.read(path, as_version=4)
-    saved = {k: os.environ.get(k) for k in _ENV}
-    os.environ.update(_ENV)               # the kernel inherits the environment it starts in
+    saved = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)               # the kernel inherits the environment it starts in
     try:
         NotebookClient(nb, timeout=600, kernel_name="python3",
                        resources={"metadata": {"path": str(path.parent)}}).execute()
@@ -34,6 +33,21 @@ def executed(path: Path) -> nbformat.NotebookNode:
             else:
                 os.environ[k] = v
     return nb
+
+
+@functools.cache
+def executed(path: Path) -> nbformat.NotebookNode:
+    """The notebook at ``path`` run top to bottom in a fresh kernel (fast mode); raises
+    nbclient's CellExecutionError, naming the cell, on any error."""
+    return _run(path, _ENV)
+
+
+@functools.cache
+def executed_for(path: Path, tle_path: Path, sat: str) -> nbformat.NotebookNode:
+    """:func:`executed` for another satellite: the kernel starts with ``CBERS_SRP_TLE`` and
+    ``CBERS_SRP_SAT`` set to ``tle_path`` and ``sat`` (a name or a NORAD number), as
+    ``make book TLE=... SAT=...`` sets them."""
+    return _run(path, {**_ENV, "CBERS_SRP_TLE": str(tle_path), "CBERS_SRP_SAT": sat})
 
 
 def glued(nb: nbformat.NotebookNode) -> dict[str, object]:

@@ -1,6 +1,7 @@
 """cbers_srp.facts: the facts the chapters' sentences state, checked against independent
 numbers (a second method, a closed form, the geometry the fact describes)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -222,3 +223,88 @@ def test_deep_space_node_rate_includes_the_sun_and_moon():
     slope = np.polyfit(t / DAY_S, node_deg, 1)[0]
     assert rate == pytest.approx(slope, abs=0.002)
     assert abs(rate - np.degrees(geo.satrec().nodedot) * 1440.0) > 0.002   # nodedot alone is off
+
+
+# One satellite of each orbit class (the shipped catalogue of 2020-01-22) and what it is:
+# (equatorial, geosynchronous, sun-synchronous).  Independent of the package: the
+# inclinations and mean motions read off the TLEs by eye, the node rates from the J2 formula
+# with the numbers pasted in the test above.
+ORBIT_CLASSES = {
+    "28358": (True, True, False),     # INTELSAT 10-02, GEO, i 0.02 deg, 1.0027 rev/day
+    "19548": (False, True, False),    # TDRS 3, inclined GEO, i 14.2 deg
+    "42921": (True, False, False),    # ORS-5, equatorial LEO, i 0.05 deg
+    "31135": (False, False, False),   # AGILE, i 2.5 deg: above the 1 deg of "equatorial"
+    "25544": (False, False, False),   # ISS, 51.6 deg, node -5.0 deg/day
+    "8820": (False, False, False),    # LAGEOS 1, retrograde 109.8 deg, node +0.34 deg/day
+    "27640": (False, False, True),    # CORIOLIS, dawn-dusk SSO, 98.7 deg
+    "44883": (False, False, True),    # CBERS 4A
+    "41032": (False, False, False),   # COSMOS 2510, Molniya, e 0.70
+}
+
+
+@pytest.mark.parametrize("norad", sorted(ORBIT_CLASSES))
+def test_orbit_kind_over_the_orbit_classes(norad):
+    tle = load_tle(CATALOGUE, norad)
+    eq, geo, sso = ORBIT_CLASSES[norad]
+    kind = facts.orbit_kind(tle)
+    assert (kind["equatorial"], kind["geosynchronous"], kind["sun_synchronous"]) == (eq, geo, sso)
+    assert facts.equatorial(tle) == eq and facts.geosynchronous(tle) == geo
+    assert kind["geostationary"] == (eq and geo)
+    assert kind["eccentric"] == (norad == "41032")
+    words = facts.node_words(kind)
+    if eq:
+        assert words.startswith("by no rate that has a meaning")
+    elif sso:
+        assert "the orbit is sun-synchronous" in words and "eastward" in words
+    elif abs(kind["node_rate_deg_day"]) >= 0.01:
+        assert "not sun-synchronous" in words
+        assert ("westward" in words) == (kind["node_rate_deg_day"] < 0)
+
+
+def test_the_thresholds_of_the_orbit_classes():
+    # The tolerance is stated: 1 % of the mean Sun's 0.9856 deg/day
+    assert pytest.approx(0.0099, abs=1e-4) == facts.SUN_SYNCHRONOUS_REL_TOL * facts.SUN_SYNCHRONOUS_DEG_DAY
+    assert pytest.approx(1.00273791, abs=1e-7) == facts.SIDEREAL_REV_DAY   # Vallado 2013, Eq. 3-40
+    geo = load_tle(CATALOGUE, "28358")
+    for inc, eq in ((0.99, True), (1.01, False), (179.5, True), (178.0, False), (90.0, False)):
+        assert facts.equatorial(dataclasses.replace(geo, inclination_deg=inc)) == eq, inc
+    for n, g in ((1.0027, True), (0.995, True), (0.99, False), (2.0056, False)):
+        assert facts.geosynchronous(dataclasses.replace(geo, mean_motion_rev_day=n)) == g, n
+
+
+def test_crossing_spacing_of_a_12_hour_orbit_is_not_averaged_across_the_wrap():
+    """A Molniya track steps 180 deg a crossing: steps of +179.99 and -179.99 deg (the same
+    step either side of the wrap) must not average to a meaningless number, as the mean of
+    westward_spacing_deg does (-23.6 deg for COSMOS 2510)."""
+    nodal = 43080.0
+    tc = np.arange(10) * nodal
+    node = -0.12 * nodal / DAY_S
+    step = np.degrees(EARTH_ROTATION_RAD_S * nodal) - node          # 180.0x deg
+    lon = ((-step * np.arange(10) + 180.0) % 360.0) - 180.0
+    s = facts.crossing_spacing(tc, lon, -0.12)
+    assert s["holds"] and abs(s["residual_deg"]) < 1e-9
+    assert s["measured_deg"] == pytest.approx(step - 360.0, abs=1e-9)     # 180.0x west is 179.9x east
+    assert s["repeat_orbits"] == 2          # two orbits bring the track back (a 2:1 resonance)
+    # the same rule on CBERS-4A's real track (the test above): one step, no repeat within 4
+    lon2 = ((-24.38 * np.arange(10) + 180.0) % 360.0) - 180.0
+    s2 = facts.crossing_spacing(np.arange(10) * 5835.6, lon2, 0.9856)
+    assert s2["measured_deg"] == pytest.approx(24.38, abs=1e-9) and s2["repeat_orbits"] is None
+    assert s2["holds"] == (abs(s2["formula_deg"] - 24.38) < 0.05 + 0.01 * 24.38)
+    # a node that does not move as the rate says: the rule is reported not to hold
+    assert not facts.crossing_spacing(np.arange(10) * 5835.6, lon2, 30.0)["holds"]
+    with pytest.raises(ValueError, match="three crossings"):
+        facts.crossing_spacing(tc[:2], lon[:2], 0.0)
+
+
+def test_eclipses_over_a_year_warn_nothing():
+    """Chapter 03 searched a year for the first eclipse and printed SGP4's range warning,
+    with the builder's path, into the page: the caller says the span in words instead."""
+    import warnings
+
+    from cbers_srp.orbit import PropagationRangeWarning
+
+    tle = load_tle()
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        facts.eclipses(tle, np.array([0.0, 200.0 * DAY_S, 365.0 * DAY_S]))
+    assert not [w for w in seen if issubclass(w.category, PropagationRangeWarning)]

@@ -154,3 +154,16 @@ def test_sgp4_stop_says_where_a_span_was_cut_short():
     assert ", 254 days after the epoch (error 6" in prose.sgp4_stop({"days": 252.75, "failure": failure},
                                                                      after_epoch=True)
     assert "ending 12.0 h before" in prose.sgp4_stop({"days": 253.25, "failure": failure})
+
+
+def test_significant_shows_noise_as_zero():
+    # rounding in a rotation matrix's entries (scale 1) and in an angle of a turn (360 deg)
+    assert prose.significant(2.2e-16, 1.0) == 0.0
+    assert prose.significant(1.4e-14, 360.0) == 0.0
+    assert prose.significant(-3.6e-7, 360.0) == 0.0          # 1e-9 of a turn, exactly the edge
+    assert prose.significant(3.7e-7, 360.0) == 3.7e-7
+    assert prose.significant(-0.5, 1.0) == -0.5
+    assert prose.significant(1e-6, 1.0, rel=1e-5) == 0.0
+    for bad in ((float("nan"), 1.0, 1e-9), (1.0, float("inf"), 1e-9), (1.0, 1.0, 0.0)):
+        with pytest.raises(ValueError):
+            prose.significant(*bad)

@@ -255,3 +255,16 @@ def test_errata_report_leaves_out_a_third_of_each_orbit_in_shadow():
     dark = np.mean(f == 0.0)
     assert 0.32 < dark < 0.36
     assert np.mean((f > 0) & (f < 1)) < 0.005  # penumbra: ~10 s each side
+
+
+def test_fraction_stays_in_zero_one_at_a_contact():
+    """INTELSAT 901's state at 2020-02-22 (SGP4, TEME km) sits on the penumbra's edge: the
+    cone test put it inside, the disc-overlap area came out a hair negative, and the
+    fraction 1 + 2.6e-10, which eclipse_intervals refuses."""
+    r = np.array([[-38056.19233678, 18684.3877796, 1082.85360493]])
+    s = np.array([[1.32286849e+08, -6.08300408e+07, -2.63736692e+07]])
+    f = shadow_fraction(r, s, "conical")
+    assert 0.0 <= f[0] <= 1.0 and f[0] > 1.0 - 1e-6
+    # and the overlap formula itself, a hair outside the contact c = a + b
+    a, b = 0.00465, 0.1509
+    assert _visible_fraction(a, b, (a + b) * (1 - 1e-15)) <= 1.0

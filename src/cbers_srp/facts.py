@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 
 from ._validate import finite_array, finite_float, real_array, vectors3
-from .constants import DAY_S, MU_EARTH_KM3_S2
+from .constants import DAY_S, EARTH_ROTATION_RAD_S, MU_EARTH_KM3_S2
 
 __all__ = [
     "SUN_SYNCHRONOUS_DEG_DAY", "node_right_ascension_deg", "node_rate_deg_day",
@@ -24,11 +24,29 @@ __all__ = [
     "first_eclipse", "fuming_kuga_norm_maxima_deg", "kepler_against_sgp4", "local_maxima",
     "table_6_2_check", "whole_orbit_step_s", "shadow_gap_deg", "eclipse_seasons",
     "j2_node_rate_deg_day", "J2_EGM96", "eclipse_summary", "dominance_words", "lever_arms",
+    "SUN_SYNCHRONOUS_REL_TOL", "EQUATORIAL_MAX_INCLINATION_DEG", "GEOSYNCHRONOUS_REL_TOL",
+    "SIDEREAL_REV_DAY", "equatorial", "geosynchronous", "orbit_kind", "crossing_spacing",
+    "node_words",
 ]
 
 # The Sun's mean motion in right ascension, which a sun-synchronous node must match:
 # 360 deg per tropical year of 365.2422 days (Vallado 2013, Sec. 11.4.1).
 SUN_SYNCHRONOUS_DEG_DAY = 360.0 / 365.2422
+# How closely a node must keep pace with the mean Sun for the book to call the orbit
+# sun-synchronous: 1 % of its rate, 0.0099 deg/day, 3.6 deg a year of drift in local time
+# (15 min of the node's local time); CBERS-4A's SGP4 rate is 0.08 % off, the ISS's -5.0
+# deg/day is nowhere near.
+SUN_SYNCHRONOUS_REL_TOL = 0.01
+# Below this inclination (or within it of 180 deg) the book calls an orbit equatorial: its
+# track stays within a degree of the equator, and its node, the direction where that
+# small tilt crosses the equator, is turned by the Sun and Moon (a GEO's by tens of
+# degrees a month) more than by any secular rate a sentence could quote.
+EQUATORIAL_MAX_INCLINATION_DEG = 1.0
+# One turn per sidereal day, rev/day (1.0027379): a geosynchronous orbit's mean motion.
+SIDEREAL_REV_DAY = EARTH_ROTATION_RAD_S * DAY_S / (2.0 * np.pi)
+# How closely the mean motion must match it for the book to call the orbit
+# geosynchronous: 1 %, 14 min in the period; its track then drifts under 3.6 deg a day.
+GEOSYNCHRONOUS_REL_TOL = 0.01
 
 
 def node_right_ascension_deg(r_km, v_km_s) -> np.ndarray:
@@ -70,7 +88,7 @@ def node_rate_deg_day(tle, fit_days: float = 30.0) -> float:
     return float(np.polyfit(t / DAY_S, node, 1)[0])
 
 
-def sun_synchronous(tle, rel_tol: float = 0.01) -> bool:
+def sun_synchronous(tle, rel_tol: float = SUN_SYNCHRONOUS_REL_TOL) -> bool:
     """True when the node turns with the Sun, ``SUN_SYNCHRONOUS_DEG_DAY``, to ``rel_tol``."""
     return abs(node_rate_deg_day(tle) / SUN_SYNCHRONOUS_DEG_DAY - 1.0) < rel_tol
 
@@ -188,9 +206,9 @@ def eclipses(tle, t_s, model: str = "conical"):
     from .shadow import eclipse_intervals, shadow_fraction
     from .sun import sun_position_km
 
-    t = time_axis(t_s, tle.epoch_datetime64).t_utc   # the one check and conversion of seconds
-    with warnings.catch_warnings():
+    with warnings.catch_warnings():   # a span past 30 days is the caller's choice, said in its words
         warnings.simplefilter("ignore", PropagationRangeWarning)
+        t = time_axis(t_s, tle.epoch_datetime64).t_utc   # the one check and conversion of seconds
         r, _ = sgp4_propagate(tle, t)
     s = sun_position_km(t)
     ecl = eclipse_intervals(t, shadow_fraction(r, s, model=model), r_sat_km=r, r_sun_km=s,
@@ -416,3 +434,98 @@ def lever_arms(tle) -> dict:
     return {"beta_deg": float(np.degrees(beta)), "array_force_N": f,
             "implied_m": float(fuming_kuga_implied_lever_arm_m(f)),
             "model_m": float(np.hypot(arr["r_cp_y_m"], arr["r_cp_z_m"]))}
+
+
+def equatorial(tle, max_inclination_deg: float = EQUATORIAL_MAX_INCLINATION_DEG) -> bool:
+    """True when the orbit plane is within ``max_inclination_deg`` of the equator (prograde
+    or retrograde): the inclination of ``tle`` below it, or above 180 deg less it."""
+    inc = finite_float(tle.inclination_deg, "tle.inclination_deg")
+    limit = finite_float(max_inclination_deg, "max_inclination_deg")
+    return bool(min(inc, 180.0 - inc) < limit)
+
+
+def geosynchronous(tle, rel_tol: float = GEOSYNCHRONOUS_REL_TOL) -> bool:
+    """True when the mean motion of ``tle`` is one turn per sidereal day
+    (:data:`SIDEREAL_REV_DAY`) to ``rel_tol``: the orbit keeps pace with Earth's turn, so its
+    ground track stays near one longitude (Vallado 2013, Sec. 11.4.2)."""
+    n = finite_float(tle.mean_motion_rev_day, "tle.mean_motion_rev_day")
+    return bool(abs(n / SIDEREAL_REV_DAY - 1.0) < finite_float(rel_tol, "rel_tol"))
+
+
+def orbit_kind(tle) -> dict:
+    """What kind of orbit ``tle`` is, for the sentences that depend on it: ``equatorial``
+    (:func:`equatorial`), ``geosynchronous`` (:func:`geosynchronous`),
+    ``node_rate_deg_day`` (:func:`node_rate_deg_day`), ``sun_synchronous`` (that rate within
+    :data:`SUN_SYNCHRONOUS_REL_TOL` of the mean Sun's, and the orbit not equatorial, where
+    the node has no use), ``geostationary`` (equatorial and geosynchronous) and
+    ``eccentric`` (e above 0.1, where "the orbit's radius" is no longer one number), and
+    ``inclination_deg``."""
+    rate = node_rate_deg_day(tle)
+    eq = equatorial(tle)
+    geo = geosynchronous(tle)
+    sso = (not eq) and abs(rate / SUN_SYNCHRONOUS_DEG_DAY - 1.0) < SUN_SYNCHRONOUS_REL_TOL
+    return {"equatorial": eq, "geosynchronous": geo, "geostationary": eq and geo,
+            "node_rate_deg_day": rate, "inclination_deg": float(tle.inclination_deg),
+            "sun_synchronous": bool(sso),
+            "eccentric": bool(finite_float(tle.eccentricity, "tle.eccentricity") > 0.1)}
+
+
+def crossing_spacing(t_s, lon_deg, node_rate_deg_day: float, max_repeat: int = 4) -> dict:
+    """The step in longitude between successive ascending equator crossings
+    (:func:`ascending_crossings`) against the rule "Earth's turn less the node's": in one
+    nodal period T Earth turns ``earth_deg`` = omega_E T and the node ``node_deg`` =
+    Omega-dot T, so each crossing is ``formula_deg`` = their difference west of the one
+    before, seen modulo a whole turn (Vallado 2013, Sec. 11.4).
+
+    Returns ``nodal_s`` (the mean time between crossings), ``earth_deg``, ``node_deg``,
+    ``formula_deg``, ``whole_turns`` (the turns the step hides), ``measured_deg`` (the mean
+    westward step, taken modulo a turn next to ``formula_deg``, so that a step near 180 deg
+    is not averaged across the wrap; in (-180, 180]), ``residual_deg`` (measured less the
+    formula, modulo a turn), ``holds`` (|residual| below 0.05 deg + 1 % of the step) and
+    ``repeat_orbits`` (the fewest orbits, up to ``max_repeat``, after which the track
+    comes back within a degree of its start, or None).  ``ValueError`` with fewer than three
+    crossings."""
+    t = finite_array(t_s, "t_s").ravel()
+    lon = finite_array(lon_deg, "lon_deg").ravel()
+    if t.size < 3 or lon.shape != t.shape:
+        raise ValueError(f"t_s, lon_deg: expected three crossings or more of one length, got "
+                         f"{t.size} and {lon.size}")
+    rate = finite_float(node_rate_deg_day, "node_rate_deg_day")
+    nodal_s = float(np.mean(np.diff(t)))
+    earth_deg = float(np.degrees(EARTH_ROTATION_RAD_S * nodal_s))
+    node_deg = rate * nodal_s / DAY_S
+    formula = earth_deg - node_deg
+    wrapped = (formula + 180.0) % 360.0 - 180.0
+    step = -np.diff(lon)
+    residual = float(np.mean((step - wrapped + 180.0) % 360.0 - 180.0))
+    measured = float((wrapped + residual + 180.0) % 360.0 - 180.0)
+    repeat = next((k for k in range(1, max_repeat + 1)
+                   if abs((k * measured + 180.0) % 360.0 - 180.0) < 1.0), None)
+    return {"nodal_s": nodal_s, "earth_deg": earth_deg, "node_deg": node_deg,
+            "formula_deg": formula, "whole_turns": int(round((formula - wrapped) / 360.0)),
+            "measured_deg": measured, "residual_deg": residual,
+            "holds": bool(abs(residual) < 0.05 + 0.01 * abs(measured)), "repeat_orbits": repeat}
+
+
+def node_words(kind: dict) -> str:
+    """How SGP4 moves the node, as a clause that follows "moves the node", for an
+    :func:`orbit_kind` dict: with the Sun (a sun-synchronous orbit), hardly at all, eastward
+    or westward at a rate that is not the Sun's, or, for an equatorial orbit, that the node
+    has no meaning there.  Rates are signed positive eastward."""
+    from . import prose
+
+    rate = kind["node_rate_deg_day"]
+    ssd = prose.qty(SUN_SYNCHRONOUS_DEG_DAY, "°", 4)
+    if kind["equatorial"]:
+        return (f"by no rate that has a meaning here: this orbit lies within "
+                f"{prose.qty(EQUATORIAL_MAX_INCLINATION_DEG, '°', 1)} of the equator (I = "
+                f"{prose.qty(kind['inclination_deg'], '°', 3)}), where the node, the line on which "
+                f"so slight a tilt crosses the equator, is not defined well enough to follow")
+    by = f"by {prose.qty(abs(rate), '°', 3)} a day"
+    if kind["sun_synchronous"]:
+        return (f"{by} eastward, with the mean Sun's {ssd} a day (to within "
+                f"{prose.pct(SUN_SYNCHRONOUS_REL_TOL, 1)}): the orbit is sun-synchronous")
+    if abs(rate) < 0.01:
+        return f"{by}, hardly at all: this orbit's plane barely turns"
+    return (f"{by} {'eastward' if rate > 0 else 'westward'}; the mean Sun moves {ssd} a day "
+            f"eastward, so this orbit is not sun-synchronous")

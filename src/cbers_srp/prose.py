@@ -33,7 +33,7 @@ from ._validate import finite_float
 __all__ = [
     "MINUS", "ClaimError", "num", "fixed", "sci", "qty", "pct", "duration", "hms", "utc",
     "date", "number_word", "count", "times", "join", "factor", "orders_of_magnitude",
-    "claim", "glue", "check_text", "satellite", "sgp4_stop",
+    "claim", "glue", "check_text", "satellite", "sgp4_stop", "significant",
 ]
 
 MINUS = "\u2212"
@@ -342,3 +342,18 @@ def sgp4_stop(limit, after_epoch: bool = False) -> str:
     after = f", {duration(f['days'] * 86400.0)} after the epoch" if after_epoch else ""
     return (f", ending {before} before SGP4 stops on {date(f['t_utc'])}{after} "
             f"(error {f['code']}: {f['reason']})")
+
+
+def significant(x, scale, rel: float = 1e-9) -> float:
+    """``x`` if it stands out of the numerical noise of its quantity, else ``0.0``: a
+    value no larger than ``rel`` times ``scale`` (the size of the quantity it is a
+    difference or a residual of: 1 for the entries of a rotation matrix, a turn for an
+    angle) is rounding, and a page shows it as zero (or says "none"), not as a number
+    with digits.  ``ValueError`` for a non-finite ``x`` or ``scale`` or a ``rel`` that is
+    not positive."""
+    v = _finite(x, "x")
+    s = abs(_finite(scale, "scale"))
+    r = _finite(rel, "rel")
+    if r <= 0.0:
+        raise ValueError(f"rel: expected a positive relative tolerance, got {rel!r}")
+    return 0.0 if abs(v) <= r * s else v

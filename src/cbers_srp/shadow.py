@@ -58,7 +58,10 @@ def _visible_fraction(a, b, c):
         y = np.sqrt(np.maximum(ap * ap - x * x, 0.0))
         area = (ap * ap * np.arccos(np.clip(x / ap, -1.0, 1.0))
                 + bp * bp * np.arccos(np.clip((cp - x) / bp, -1.0, 1.0)) - cp * y)
-        nu[part] = 1.0 - area / (np.pi * ap * ap)
+        # Near a contact the overlap is a difference of nearly equal terms, which rounding
+        # can leave a hair below 0 or above the disc's area: a fraction of 1 + 2.6e-10 seen
+        # at a GEO's penumbra entry (INTELSAT 901, 2020-02-22).
+        nu[part] = 1.0 - np.clip(area / (np.pi * ap * ap), 0.0, 1.0)
     return nu
 
 
