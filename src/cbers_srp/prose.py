@@ -38,6 +38,7 @@ __all__ = [
     "MINUS", "ClaimError", "num", "fixed", "sci", "qty", "pct", "duration", "hms", "utc",
     "date", "number_word", "count", "times", "join", "factor", "orders_of_magnitude",
     "claim", "glue", "check_text", "satellite", "sgp4_stop", "myst_text", "noise_free",
+    "significant",
 ]
 
 MINUS = "\u2212"
@@ -349,12 +350,13 @@ def sgp4_stop(limit, after_epoch: bool = False) -> str:
 
 
 def noise_free(x, scale, rel: float = 1e-9):
-    """``x`` with every value whose size is below ``rel`` times ``scale`` set to 0.0: a
+    """``x`` with every value whose size is at most ``rel`` times ``scale`` set to 0.0: a
     value of a computed quantity under its numerical noise (a sum of terms of size
     ``scale`` that cancel to rounding: the facet model's y torque, -8e-24 N m against
-    1e-5 N m) is shown as zero, not as data.  ``scale`` (> 0, the quantity's own size, in
-    the unit of ``x``) and ``x`` (a number or an array) must be finite; returns a float or
-    a float array of the shape of ``x``."""
+    1e-5 N m; an entry of a rotation matrix against 1; an angle against a turn) is shown
+    as zero (or "none"), not as data.  ``scale`` (> 0, the quantity's own size, in the unit
+    of ``x``) and ``x`` (a number or an array) must be finite, ``rel`` in (0, 1); returns a
+    float or a float array of the shape of ``x``."""
     s = _finite(scale, "scale")
     if s <= 0.0:
         raise ValueError(f"scale: expected a positive size, got {s!r}")
@@ -362,5 +364,11 @@ def noise_free(x, scale, rel: float = 1e-9):
     if not 0.0 < r < 1.0:
         raise ValueError(f"rel: expected a fraction in (0, 1), got {r!r}")
     a = finite_array(x, "x")
-    out = np.where(np.abs(a) < r * s, 0.0, a)
+    out = np.where(np.abs(a) <= r * s, 0.0, a)
     return float(out) if out.ndim == 0 else out
+
+
+def significant(x, scale, rel: float = 1e-9) -> float:
+    """The number ``x`` if it stands out of its quantity's numerical noise, else ``0.0``:
+    :func:`noise_free` for one value (a ``ValueError`` for a non-finite ``x``)."""
+    return float(noise_free(_finite(x, "x"), scale, rel))
