@@ -68,6 +68,23 @@ def test_wheels_hold_plus_the_impulse_on_a_body_held_still():
     assert np.abs(h - (h0 + n * t[:, None])).max() < 1e-14
 
 
+def test_stored_momentum_keeps_its_inertial_direction_on_a_turning_body():
+    # No torque, a body turning about z from a start angle of 40 deg (A(t0) is not
+    # symmetric): the wheels start with h0 in body axes, and the total momentum A^T h stays
+    # A(t0)^T h0 in inertial axes (no torque, no change), so h(t0) = h0 and |h| = |h0|.
+    t = np.linspace(0.0, 600.0, 61)
+    ang = np.radians(40.0) + 1e-3 * t
+    c, s = np.cos(ang), np.sin(ang)
+    a = np.zeros((t.size, 3, 3))
+    a[:, 0, 0], a[:, 0, 1], a[:, 1, 0], a[:, 1, 1], a[:, 2, 2] = c, s, -s, c, 1.0
+    h0 = np.array([1.0, 2.0, 3.0])
+    h = mo.wheel_momentum_body_Nms(t, np.zeros((t.size, 3)), a, h0_body_Nms=h0)
+    assert np.abs(h[0] - h0).max() < 1e-15                                    # N m s
+    inertial = np.einsum("nji,nj->ni", a, h)                                  # A^T h
+    assert np.abs(inertial - a[0].T @ h0).max() < 1e-14
+    assert np.abs(np.linalg.norm(h, axis=1) - np.linalg.norm(h0)).max() < 1e-14
+
+
 # --- [3] against a second method: RK4 on dh/dt = N - omega x h ------------------------------
 
 def _rk4_wheel(t, n_b, omega):
