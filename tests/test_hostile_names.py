@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cbers_srp import seasons, srp
+from cbers_srp import budget, facts, seasons, srp
 from cbers_srp._validate import MAX_EPOCHS
 from cbers_srp.atomic import LOCK_NAME
 from cbers_srp.omm import detect_format
@@ -232,3 +232,18 @@ def test_every_torque_run_refuses_too_many_epochs_before_its_table():
 
     with pytest.raises(ValueError, match=r"^t: 10,000,001 epochs"):
         run_torques(TLE, range(MAX_EPOCHS + 1))
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: facts.propagation_limit(TLE, 1e9), "days = 1e+09 at step_s = 600 s"),
+    (lambda: facts.propagation_limit(TLE, 30.0, step_s="600"), "step_s: expected a number"),
+    (lambda: facts.first_eclipse(TLE, 1e7), "days = 1e+07 at step_s = 60 s"),
+    (lambda: facts.first_eclipse(TLE, None), "days: expected a number, got None"),
+    (lambda: budget.sampled_orbits(TLE, 1e9), "days = 1e+09 at every_s = 86400 s"),
+])
+def test_the_facts_and_the_budget_refuse_a_span_too_large_before_allocating(call, words):
+    """Spans given in days (the chapters' search windows, the budget's sampled orbits): a
+    span of 1e9 days was a MemoryError from numpy's arange; refused at the edge instead."""
+    with pytest.raises(ValueError) as err:
+        call()
+    assert str(err.value).startswith(words), str(err.value)

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from . import momentum as mo
-from ._validate import finite_float, shown
+from ._validate import MAX_EPOCHS, finite_float, shown
 from .constants import DAY_S
 from .geometry import compute_geometry
 from .orbit import PropagationRangeWarning
@@ -201,6 +201,10 @@ def sampled_orbits(elements, days: float, *, every_s: float = DAY_S, samples: in
     if k < 1:
         raise ValueError(f"days: {shown(days)} days hold no whole orbit of "
                          f"{period / 60:.4g} min after the first node")
+    if k * (samples + 1) > MAX_EPOCHS:  # refused before the grid is allocated
+        raise ValueError(f"days = {d:g} at every_s = {every:g} s: {k:,} orbits of "
+                         f"{samples + 1} samples, more than the {MAX_EPOCHS:,} epochs of "
+                         f"cbers_srp._validate.MAX_EPOCHS; use fewer days or a larger every_s")
     starts = first_node + every * np.arange(k)
     grid = np.linspace(0.0, period, samples + 1)
     t = (starts[:, None] + grid[None, :]).ravel()

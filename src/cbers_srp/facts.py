@@ -14,7 +14,7 @@ import warnings
 
 import numpy as np
 
-from ._validate import finite_array, finite_float, real_array, vectors3
+from ._validate import epoch_count, finite_array, finite_float, real_array, vectors3
 from .constants import DAY_S, EARTH_ROTATION_RAD_S, MU_EARTH_KM3_S2
 
 __all__ = [
@@ -174,9 +174,8 @@ def propagation_limit(tle, days: float, step_s: float = 600.0, margin_days: floa
     """
     from .orbit import PropagationError, PropagationRangeWarning, sgp4_propagate
 
+    epoch_count(days, step_s)  # types, signs and size, before the grid is allocated
     days = finite_float(days, "days")
-    if days <= 0:
-        raise ValueError(f"days: expected a positive span, got {days!r}")
     t = np.append(np.arange(0.0, days * DAY_S, step_s), days * DAY_S)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PropagationRangeWarning)
@@ -221,6 +220,7 @@ def first_eclipse(tle, days: float, step_s: float = 60.0):
     """The first eclipse that starts inside ``days`` from the epoch (searched on a
     ``step_s`` grid, crossings refined), as one row (a pandas Series) of
     :func:`eclipses`, or ``None`` when the satellite is not eclipsed in that span."""
+    epoch_count(days, step_s)  # types, signs and size, before the grid is allocated
     span = propagation_limit(tle, days)["days"]
     t = np.arange(0.0, span * DAY_S, step_s)
     ecl = eclipses(tle, t)
