@@ -70,6 +70,10 @@ sphinx:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
     nb_render_markdown_format: myst
+    # A cell's prints are one block on the page, however the kernel's stream happened to be
+    # cut into messages (timing under load split one print's text into two output blocks,
+    # so the same notebook rendered two ways: tests/test_book_preexecute.py).
+    nb_merge_streams: true
     math_numfig: true
     numfig: true
     # The interactive figures (cbers_srp.interactive) carry plotly's own mime type for

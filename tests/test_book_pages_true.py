@@ -111,6 +111,6 @@ def test_glossary_solar_constant_and_secular_momentum(pages):
     assert "breaks the symmetry" not in t
 
 
-def test_errata_and_ch02_show_no_raw_latex_and_no_mixed_units(pages):
+def test_no_raw_latex_in_ch02_and_no_mixed_units_on_the_errata_page(pages):
     assert "47 times" not in pages["errata"]
     assert "$I$" not in pages["02-orbit"]

@@ -103,6 +103,17 @@ def _text(html: Path) -> str:
     return re.sub(r"\s+", " ", text.replace("\u2019", "'").replace("\u201c", '"').replace("\u201d", '"'))
 
 
+def _prose(html: Path) -> str:
+    """:func:`_text` of a page without its code cells' source: what a reader reads."""
+    from bs4 import BeautifulSoup
+
+    soup = BeautifulSoup(html.read_text(encoding="utf-8"), "html.parser")
+    for tag in soup.select(".cell_input, script, style"):
+        tag.decompose()
+    text = " ".join(soup.get_text(" ").split())
+    return text.replace("\u2019", "'").replace("\u201c", '"').replace("\u201d", '"')
+
+
 def _bad_tle(folder: Path) -> Path:
     """CBERS 4's TLE with line 1's checksum broken."""
     bad = folder / "bad.tle"
@@ -130,8 +141,11 @@ def _check_orbit_book(html: Path, kind: str, fast: bool):
                                pages["05-environment"])
     assert "CBERS-4A's facets, flown on" in sim              # the facet model is CBERS-4A's
     assert "CBERS-4A's facets, flown on" in pages["06-momentum"]
-    sso = "the orbit is sun-synchronous" in orbit
+    # What the reader reads (the folded solutions' code holds both wordings).
+    said = _prose(html / "notebooks" / "02-orbit.html")
+    sso = "the orbit is sun-synchronous" in said
     assert sso == (kind == "sun-synchronous LEO"), kind
+    assert ("not sun-synchronous" in said) != sso, kind
     if kind == "GPS" and fast:
         # no eclipse in the first month: the chapters say so instead of failing
         assert "has no eclipse in the 30.0 days from its TLE epoch" in theory
@@ -326,9 +340,15 @@ def test_full_build_of_a_geostationary_satellite(tmp_path, chromium):
     assert_no_browser_problems(html, chromium)
     sim = _text(html / "notebooks" / "04-simulation.html")
     assert "365 days at a" in sim
-    # an inclined GEO orbit: eclipsed in seasons, not every orbit
-    assert re.search(r"orbits of \d+ are eclipsed, in (two|three|four) eclipse seasons", sim), \
-        re.findall(r"Over the span the beta angle.{0,300}", sim)
+    # an inclined GEO orbit: eclipsed in some orbits, not every one; the seasons are named
+    # as eclipse seasons, or, where eclipses are the rule (TDRS 3's beta stays within 9.4
+    # deg, the shadow's 8.7 deg edge), as the eclipse-free spells between them
+    m = re.search(r"(\d+) orbits of (\d+) are eclipsed(, in (two|three|four) eclipse seasons|: "
+                  r"eclipses are the rule, and the other (\d+) orbits fall in (one|two|three|four) "
+                  r"eclipse-free spells?)", sim)
+    assert m, re.findall(r"orbits of \d+ are eclipsed.{0,200}", sim)
+    assert 0 < int(m.group(1)) < int(m.group(2))
+    assert m.group(5) is None or int(m.group(1)) + int(m.group(5)) == int(m.group(2))
 
 
 def test_bad_tle_stops_the_build_early_with_the_tle_error_last(tmp_path):

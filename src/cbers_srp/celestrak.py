@@ -694,10 +694,12 @@ def fetch_gp(norad_id, *, max_age_s: float = CACHE_MAX_AGE_S, timeout_s: float |
     url = gp_url(norad)
     deadline = _Deadline(_timeout(timeout_s))
     cache = _Cache(norad, url)
-    now = _now() if now is None else now
     fd = cache.open_lock()
     try:
         _lock(fd, cache, deadline)
+        # The time once the lock is held: a call that waited while another asked must see
+        # that answer as already made, not as one from its future.
+        now = _now() if now is None else now
         hit = _from_cache(cache, max_age_s, now)
         if hit is not None:
             return hit
