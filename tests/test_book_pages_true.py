@@ -12,29 +12,22 @@ from __future__ import annotations
 import re
 
 import pytest
-from bs4 import BeautifulSoup
-
 from cbers_srp.constants import SOLAR_CONSTANT_REPORT_W_M2, SOLAR_CONSTANT_W_M2
 
 from test_book_browser import current_book
+from test_rerun import _prose
 
 MINUS = "\u2212"
 
 
 @pytest.fixture(scope="module")
 def pages() -> dict[str, str]:
-    """{page: its article's text, code cells and scripts left out, whitespace collapsed}."""
+    """{page: what a reader reads of it (tests/test_rerun.py's ``_prose``: no code cells)}."""
     html = current_book()
-    out = {}
-    for rel in ("notebooks/02-orbit.html", "notebooks/04-simulation.html",
-                "notebooks/05-environment.html", "notebooks/06-momentum.html",
-                "book/glossary.html", "book/errata.html"):
-        soup = BeautifulSoup((html / rel).read_text(encoding="utf-8"), "html.parser")
-        article = soup.select_one("article") or soup
-        for tag in article.select(".cell_input, script, style"):
-            tag.decompose()
-        out[rel.split("/")[-1].removesuffix(".html")] = " ".join(article.get_text(" ").split())
-    return out
+    return {rel.split("/")[-1].removesuffix(".html"): _prose(html / rel)
+            for rel in ("notebooks/02-orbit.html", "notebooks/04-simulation.html",
+                        "notebooks/05-environment.html", "notebooks/06-momentum.html",
+                        "book/glossary.html", "book/errata.html")}
 
 
 def _number(text: str) -> float:
